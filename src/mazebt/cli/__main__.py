@@ -1,0 +1,5 @@
+import sys
+
+from mazebt.cli import main
+
+sys.exit(main())

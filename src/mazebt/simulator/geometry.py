@@ -1,0 +1,150 @@
+"""Geometry kernels of the simulator: laser ray casting and footprint clearance.
+
+Walls are an ``(N, 4)`` array of segments ``[x1, y1, x2, y2]``. Both kernels are vectorised with
+numpy and start with a bounding-box broad phase, so their cost follows the walls near the robot,
+not the size of the maze.
+
+Ray casting works per wall instead of per beam: a segment seen from the laser covers an interval
+of beam angles; only those beams are intersected with the segment's line, and each beam keeps the
+nearest hit. With ``K`` (wall, beam) pairs in view the cost is O(N + K) instead of O(N * beams).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from shapely.geometry import Polygon
+
+TWO_PI = 2.0 * math.pi
+
+
+def footprint_polygon(footprint, pose) -> Polygon:
+    """The footprint rectangle at ``pose = (x, y, theta)`` as a shapely polygon."""
+    return Polygon(footprint_corners(footprint.length / 2, footprint.width / 2, pose))
+
+
+def footprint_corners(hx: float, hy: float, pose) -> np.ndarray:
+    """World coordinates (4, 2) of a ``2hx`` by ``2hy`` rectangle at ``pose``."""
+    x, y, th = pose
+    c, s = math.cos(th), math.sin(th)
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    return np.column_stack((x + c * local[:, 0] - s * local[:, 1],
+                            y + s * local[:, 0] + c * local[:, 1]))
+
+
+def near(segs: np.ndarray, x: float, y: float, radius: float) -> np.ndarray:
+    """The segments whose bounding box comes within ``radius`` (Chebyshev) of ``(x, y)``."""
+    if len(segs) == 0:
+        return segs
+    x1, y1, x2, y2 = segs[:, 0], segs[:, 1], segs[:, 2], segs[:, 3]
+    m = ((np.minimum(x1, x2) <= x + radius) & (np.maximum(x1, x2) >= x - radius)
+         & (np.minimum(y1, y2) <= y + radius) & (np.maximum(y1, y2) >= y - radius))
+    return segs[m]
+
+
+def raycast(
+    segs: np.ndarray,
+    x: float,
+    y: float,
+    angle0: float,
+    increment: float,
+    beams: int,
+    max_range: float,
+) -> np.ndarray:
+    """Exact distances along ``beams`` rays from ``(x, y)`` to the nearest segment.
+
+    Args:
+        segs: walls, ``(N, 4)``.
+        x, y: ray origin (the laser) in the world frame.
+        angle0: world angle of the first beam [rad].
+        increment: angle between consecutive beams [rad], positive.
+        beams: number of beams.
+        max_range: hits beyond this are dropped.
+
+    Returns:
+        ``(beams,)`` distances; ``inf`` where a beam hits nothing within ``max_range``.
+    """
+    out = np.full(beams, np.inf)
+    s = near(segs, x, y, max_range)
+    if len(s) == 0:
+        return out
+    ax, ay = s[:, 0] - x, s[:, 1] - y
+    bx, by = s[:, 2] - x, s[:, 3] - y
+    # Angular interval [lo, lo + span] of each segment, relative to the first beam.
+    ra = np.mod(np.arctan2(ay, ax) - angle0, TWO_PI)
+    rb = np.mod(np.arctan2(by, bx) - angle0, TWO_PI)
+    d = np.mod(rb - ra, TWO_PI)
+    flip = d > math.pi
+    lo = np.where(flip, rb, ra)
+    span = np.where(flip, TWO_PI - d, d)
+    # Segment line n . p = c with unit normal n; a beam with direction u hits at t = c / (n . u).
+    ex, ey = bx - ax, by - ay
+    inv_len = 1.0 / np.hypot(ex, ey)
+    nx, ny = -ey * inv_len, ex * inv_len
+    c = nx * ax + ny * ay
+    # Beam index intervals; a segment may also wrap past 2*pi back onto the first beams.
+    eps = 1e-9
+    lo_i = np.concatenate((lo, lo - TWO_PI)) / increment
+    hi_i = np.concatenate((lo + span, lo + span - TWO_PI)) / increment
+    i0 = np.maximum(np.ceil(lo_i - eps), 0).astype(np.int64)
+    i1 = np.minimum(np.floor(hi_i + eps), beams - 1).astype(np.int64)
+    counts = np.maximum(i1 - i0 + 1, 0)
+    total = int(counts.sum())
+    if total == 0:
+        return out
+    owner = np.repeat(np.arange(len(counts)) % len(s), counts)
+    starts = np.cumsum(counts) - counts
+    beam = np.repeat(i0 - starts, counts) + np.arange(total)
+    phi = angle0 + increment * np.arange(beams)
+    cu, su = np.cos(phi), np.sin(phi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = c[owner] / (nx[owner] * cu[beam] + ny[owner] * su[beam])
+    t[~(t >= 0)] = np.inf
+    np.minimum.at(out, beam, t)
+    out[out > max_range] = np.inf
+    return out
+
+
+def rectangle_clearance(segs: np.ndarray, pose, hx: float, hy: float, radius: float) -> float:
+    """Distance from a ``2hx`` x ``2hy`` rectangle at ``pose`` to the nearest segment.
+
+    Returns 0 when a segment touches or crosses the rectangle, and ``radius`` when no segment comes
+    within ``radius`` of the rectangle's centre (the broad phase).
+    """
+    x, y, th = pose
+    s = near(segs, x, y, radius + math.hypot(hx, hy))
+    if len(s) == 0:
+        return radius
+    c, sn = math.cos(th), math.sin(th)
+    # Segment end points in the rectangle's frame.
+    px1 = c * (s[:, 0] - x) + sn * (s[:, 1] - y)
+    py1 = -sn * (s[:, 0] - x) + c * (s[:, 1] - y)
+    px2 = c * (s[:, 2] - x) + sn * (s[:, 3] - y)
+    py2 = -sn * (s[:, 2] - x) + c * (s[:, 3] - y)
+    # Separating-axis test on x, y and the segment normal.
+    ex, ey = px2 - px1, py2 - py1
+    overlap_x = (np.minimum(px1, px2) <= hx) & (np.maximum(px1, px2) >= -hx)
+    overlap_y = (np.minimum(py1, py2) <= hy) & (np.maximum(py1, py2) >= -hy)
+    overlap_n = np.abs(ex * py1 - ey * px1) <= hx * np.abs(ey) + hy * np.abs(ex)
+    if np.any(overlap_x & overlap_y & overlap_n):
+        return 0.0
+    # Disjoint convex shapes: the closest pair has a vertex of one of them.
+    def point_box(px, py):
+        return np.hypot(np.maximum(np.abs(px) - hx, 0.0), np.maximum(np.abs(py) - hy, 0.0))
+
+    best = np.minimum(point_box(px1, py1), point_box(px2, py2))
+    len2 = ex * ex + ey * ey
+    for qx, qy in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)):
+        u = np.clip(((qx - px1) * ex + (qy - py1) * ey) / len2, 0.0, 1.0)
+        best = np.minimum(best, np.hypot(px1 + u * ex - qx, py1 + u * ey - qy))
+    return float(min(best.min(), radius))
+
+
+def point_segment_distance(px: float, py: float, seg) -> float:
+    """Euclidean distance from a point to a segment ``((x1, y1), (x2, y2))``."""
+    (x1, y1), (x2, y2) = seg
+    ex, ey = x2 - x1, y2 - y1
+    u = ((px - x1) * ex + (py - y1) * ey) / (ex * ex + ey * ey)
+    u = min(1.0, max(0.0, u))
+    return math.hypot(x1 + u * ex - px, y1 + u * ey - py)

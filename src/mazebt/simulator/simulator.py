@@ -1,0 +1,344 @@
+"""The simulated Pico: a holonomic base, a 1000-beam laser, drifting odometry, doors and events.
+
+Lockstep in simulated time and deterministic for a seed::
+
+    sim = Simulator(load_world("sim/worlds/corridor_left.yaml"), seed=1)
+    sim.command(BaseReference(vx=0.5))
+    for _ in range(30):
+        sim.step()
+    print(sim.outcome, sim.pose, sim.scan().ranges.min())
+
+:class:`SimRobot` wraps a simulator as a :class:`~mazebt.robot.protocol.Robot` for robot software.
+Ground truth (``pose``, walls, doors) is only read by the run harness, never by robot software.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from mazebt.robot.config import RobotConfig, load_robot_config
+from mazebt.robot.messages import BaseReference, LaserScan, Odometry
+from mazebt.simulator.config import SimConfig, load_sim_config
+from mazebt.simulator.geometry import (
+    footprint_corners,
+    point_segment_distance,
+    raycast,
+    rectangle_clearance,
+)
+from mazebt.simulator.world import World
+
+OUTCOMES = ("exit", "collision", "idle", "timeout")
+CLEARANCE_HORIZON = 1.0  # clearances beyond this [m] are not resolved exactly
+
+
+def wrap(a: float) -> float:
+    """Angle wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass
+class DoorState:
+    """A door's sliding state: ``opened`` is the fraction of its length slid away."""
+
+    segment: tuple
+    opened: float = 0.0
+    target: float = 0.0
+
+    @property
+    def status(self) -> str:
+        if self.opened >= 1.0 and self.target >= 1.0:
+            return "open"
+        if self.opened <= 0.0 and self.target <= 0.0:
+            return "closed"
+        return "opening" if self.target > self.opened else "closing"
+
+    def current(self) -> tuple | None:
+        """The part of the door still in the way, or None when fully open."""
+        if self.opened >= 1.0:
+            return None
+        (x1, y1), (x2, y2) = self.segment
+        f = self.opened
+        return (x1 + f * (x2 - x1), y1 + f * (y2 - y1), x2, y2)
+
+
+class Simulator:
+    """One attempt in one world.
+
+    Args:
+        world: the maze.
+        robot: limits, footprint and laser geometry.
+        config: noise, drift and the course's rules.
+        seed: seeds every random draw, so a run is repeatable.
+    """
+
+    def __init__(self, world: World, robot: RobotConfig | None = None,
+                 config: SimConfig | None = None, seed: int = 0):
+        self.world = world
+        self.robot = robot or load_robot_config()
+        self.config = config or load_sim_config()
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+        self.dt = 1.0 / self.config.physics_rate_hz
+        self.time = 0.0
+        self.pose = tuple(float(v) for v in world.start)
+        self.velocity = (0.0, 0.0, 0.0)  # actual body-frame (vx, vy, omega)
+        self.reference = BaseReference()
+        self.odom = (0.0, 0.0, 0.0)
+        self.outcome: str | None = None
+        self.distance = 0.0
+        self.collisions = 0
+        self.door_requests = 0
+        self.doors_opened = 0
+        self.min_clearance = math.inf
+        self.fired_events: list[int] = []
+        self._still_since = 0.0
+        self._walls: dict[object, tuple] = {}
+        for i, w in enumerate(world.walls):
+            self._walls[w.id if w.id else ("_", i)] = _flat(w.segment)
+        self.doors = {d.id: DoorState(d.segment) for d in world.doors}
+        self._segs: np.ndarray | None = None
+        self._exit = Polygon(world.exit)
+        shapely.prepare(self._exit)
+        self._pending = list(range(len(world.events)))
+        self._scan_cache: tuple[float, LaserScan] | None = None
+        self.clearance = self._clearance(self.pose)
+
+    # ---- world state -------------------------------------------------------------------------
+    def segments(self) -> np.ndarray:
+        """All obstacles now: walls plus the closed or moving part of every door, ``(N, 4)``."""
+        if self._segs is None:
+            rows = list(self._walls.values())
+            rows += [s for d in self.doors.values() if (s := d.current()) is not None]
+            self._segs = np.array(rows, dtype=float).reshape(-1, 4)
+        return self._segs
+
+    def door_status(self) -> dict[str, str]:
+        return {k: d.status for k, d in self.doors.items()}
+
+    # ---- commands ----------------------------------------------------------------------------
+    def command(self, ref: BaseReference) -> None:
+        """Set the base reference, clipped to the limits; it holds until the next one."""
+        lim = self.robot.limits
+        vx, vy, om = float(ref.vx), float(ref.vy), float(ref.omega)
+        if not all(math.isfinite(v) for v in (vx, vy, om)):
+            vx = vy = om = 0.0
+        speed = math.hypot(vx, vy)
+        if speed > lim.v_max:
+            vx, vy = vx * lim.v_max / speed, vy * lim.v_max / speed
+        om = max(-lim.omega_max, min(lim.omega_max, om))
+        self.reference = BaseReference(vx, vy, om)
+
+    def request_door(self) -> bool:
+        """The course's door request; True when it started opening a door."""
+        self.door_requests += 1
+        if self.outcome is not None or not self.reference.is_zero:
+            return False
+        reach = self.config.rules.door_request_range_m
+        fp = self.robot.footprint
+        corners = footprint_corners(fp.length / 2, fp.width / 2, self.pose)
+        for d in self.doors.values():
+            if d.status != "closed":
+                continue
+            if all(point_segment_distance(cx, cy, d.segment) <= reach for cx, cy in corners):
+                d.target = 1.0
+                self.doors_opened += 1
+                return True
+        return False
+
+    # ---- stepping ----------------------------------------------------------------------------
+    def step(self) -> str | None:
+        """Advance one physics period; returns the outcome once the attempt has ended."""
+        if self.outcome is not None:
+            return self.outcome
+        dt = self.dt
+        self._move_doors(dt)
+        self._accelerate(dt)
+        vx, vy, om = self.velocity
+        before = self.pose
+        reach = math.hypot(vx, vy) * dt + abs(om) * dt * math.hypot(
+            self.robot.footprint.length / 2, self.robot.footprint.width / 2)
+        n_sub = 1
+        if self.clearance <= reach + 1e-3:  # close to a wall: check the sweep finely
+            n_sub = max(1, math.ceil(reach / 0.005))
+        pose = before
+        for k in range(n_sub):
+            pose = _integrate(pose, vx, vy, om, dt / n_sub)
+            if n_sub > 1 and self._clearance(pose) <= 0.0:
+                break
+        self.pose = pose
+        self.time += dt
+        true_step = math.hypot(pose[0] - before[0], pose[1] - before[1])
+        self.distance += true_step
+        self._update_odometry(before, pose, true_step)
+        self.clearance = self._clearance(pose)
+        self.min_clearance = min(self.min_clearance, self.clearance)
+        self._fire_events()
+        self._judge(vx, vy, om)
+        return self.outcome
+
+    def run_for(self, seconds: float) -> str | None:
+        """Step until ``seconds`` of simulated time have passed or the attempt ends."""
+        end = self.time + seconds - 1e-9
+        while self.time < end and self.outcome is None:
+            self.step()
+        return self.outcome
+
+    def _accelerate(self, dt: float) -> None:
+        lim = self.robot.limits
+        vx, vy, om = self.velocity
+        r = self.reference
+        dvx, dvy = r.vx - vx, r.vy - vy
+        dv = math.hypot(dvx, dvy)
+        if dv > lim.a_max * dt:
+            dvx, dvy = dvx * lim.a_max * dt / dv, dvy * lim.a_max * dt / dv
+        dom = max(-lim.alpha_max * dt, min(lim.alpha_max * dt, r.omega - om))
+        self.velocity = (vx + dvx, vy + dvy, om + dom)
+
+    def _move_doors(self, dt: float) -> None:
+        for d in self.doors.values():
+            if d.opened != d.target:
+                (x1, y1), (x2, y2) = d.segment
+                rate = self.config.rules.door_speed_mps / math.hypot(x2 - x1, y2 - y1)
+                step = rate * dt
+                d.opened = min(d.target, d.opened + step) if d.target > d.opened \
+                    else max(d.target, d.opened - step)
+                self._segs = None
+
+    def _update_odometry(self, before, after, true_step: float) -> None:
+        od = self.config.odometry
+        dth = wrap(after[2] - before[2])
+        # The body-frame displacement, as the wheels measure it, with scale and heading errors.
+        c, s = math.cos(before[2] + dth / 2), math.sin(before[2] + dth / 2)
+        dx, dy = after[0] - before[0], after[1] - before[1]
+        bx, by = c * dx + s * dy, -s * dx + c * dy
+        scale = 1.0 + od.distance_scale_error
+        if od.noise_sigma > 0.0 and true_step > 0.0:
+            scale += od.noise_sigma * self.rng.standard_normal() / math.sqrt(true_step)
+        bx, by = bx * scale, by * scale
+        oth = dth * (1.0 + od.heading_scale_error) + od.heading_drift_rad_per_m * true_step
+        x, y, a = self.odom
+        ca, sa = math.cos(a + oth / 2), math.sin(a + oth / 2)
+        self.odom = (x + ca * bx - sa * by, y + sa * bx + ca * by, wrap(a + oth))
+
+    def _clearance(self, pose) -> float:
+        fp = self.robot.footprint
+        return rectangle_clearance(self.segments(), pose, fp.length / 2, fp.width / 2,
+                                   CLEARANCE_HORIZON)
+
+    def _fire_events(self) -> None:
+        if not self._pending:
+            return
+        x, y = self.pose[0], self.pose[1]
+        for i in list(self._pending):
+            ev = self.world.events[i]
+            due = (ev.at is not None and self.time >= ev.at) or (
+                ev.when_robot_in is not None and Polygon(ev.when_robot_in).contains(
+                    shapely.Point(x, y)))
+            if not due:
+                continue
+            self._pending.remove(i)
+            self.fired_events.append(i)
+            for w in ev.add_walls:
+                self._walls[w.id if w.id else ("_e", i, len(self._walls))] = _flat(w.segment)
+            for wid in ev.remove_walls:
+                self._walls.pop(wid, None)
+            for did in ev.close_doors:
+                self.doors[did].target = 0.0
+            for did in ev.open_doors:
+                self.doors[did].target = 1.0
+            self._segs = None
+
+    def _judge(self, vx: float, vy: float, om: float) -> None:
+        rules = self.config.rules
+        if self.clearance <= 0.0:
+            self.collisions += 1
+            self.outcome = "collision"
+            return
+        fp = self.robot.footprint
+        corners = footprint_corners(fp.length / 2, fp.width / 2, self.pose)
+        if shapely.contains_xy(self._exit, corners[:, 0], corners[:, 1]).all() and \
+                self._exit.contains(Polygon(corners)):
+            self.outcome = "exit"
+            return
+        if math.hypot(vx, vy) > rules.idle_speed or abs(om) > rules.idle_speed:
+            self._still_since = self.time
+        elif self.time - self._still_since >= rules.idle_limit_s:
+            self.outcome = "idle"
+            return
+        if self.time >= rules.time_limit_s - 1e-9:
+            self.outcome = "timeout"
+
+    # ---- sensing -----------------------------------------------------------------------------
+    def scan(self) -> LaserScan:
+        """A laser scan from the true pose, with noise and dropouts (cached per instant)."""
+        if self._scan_cache is not None and self._scan_cache[0] == self.time:
+            return self._scan_cache[1]
+        spec = self.robot.laser
+        inc = spec.angle_increment
+        x, y, th = self.pose
+        r = raycast(self.segments(), x, y, th + spec.angle_min, inc, spec.beams, spec.range_max)
+        noise = self.config.laser
+        if noise.noise_sigma > 0.0:
+            r = r + self.rng.normal(0.0, noise.noise_sigma, spec.beams)
+        r = np.maximum(r, spec.range_min)
+        if noise.dropout_rate > 0.0:
+            drop = self.rng.random(spec.beams) < noise.dropout_rate
+            r[drop] = np.where(self.rng.random(int(drop.sum())) < 0.5, 0.0, np.inf)
+        scan = LaserScan(spec.angle_min, spec.angle_max, inc, spec.range_min, spec.range_max,
+                         r, self.time)
+        self._scan_cache = (self.time, scan)
+        return scan
+
+    def odometry(self) -> Odometry:
+        return Odometry(*self.odom, stamp=self.time)
+
+
+def _flat(seg) -> tuple:
+    (x1, y1), (x2, y2) = seg
+    return (float(x1), float(y1), float(x2), float(y2))
+
+
+def _integrate(pose, vx: float, vy: float, om: float, dt: float):
+    """Exact motion for constant body-frame velocity over ``dt``."""
+    x, y, th = pose
+    if abs(om) < 1e-9:
+        c, s = math.cos(th), math.sin(th)
+        return (x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), th)
+    th1 = th + om * dt
+    s0, c0, s1, c1 = math.sin(th), math.cos(th), math.sin(th1), math.cos(th1)
+    dx = (vx * (s1 - s0) + vy * (c1 - c0)) / om
+    dy = (-vx * (c1 - c0) + vy * (s1 - s0)) / om
+    return (x + dx, y + dy, wrap(th1))
+
+
+class SimRobot:
+    """A :class:`Simulator` seen through the robot protocol (what robot software may use)."""
+
+    def __init__(self, sim: Simulator):
+        self._sim = sim
+
+    def ok(self) -> bool:
+        return self._sim.outcome is None
+
+    def read_laser(self) -> LaserScan:
+        return self._sim.scan()
+
+    def read_odometry(self) -> Odometry:
+        return self._sim.odometry()
+
+    def send_base_reference(self, reference: BaseReference) -> None:
+        self._sim.command(reference)
+
+    def send_open_door_request(self) -> None:
+        self._sim.request_door()
+
+    def wait(self, period: float) -> None:
+        self._sim.run_for(period)
+
+    def now(self) -> float:
+        return self._sim.time

@@ -1,0 +1,140 @@
+"""The perception record: everything laser vision found in one scan, as one immutable value.
+
+The 2015 team lost its final run because junction semantics travelled twice (type codes and
+left/right/front booleans) and one went stale. Here a junction is a kind plus a frozenset of
+openings, and every consumer reads this record; there is no second encoding.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class Opening(str, enum.Enum):
+    """A way out of a decision point, relative to the robot's heading there."""
+
+    LEFT = "left"
+    RIGHT = "right"
+    FRONT = "front"
+
+
+class JunctionKind(str, enum.Enum):
+    CORRIDOR = "corridor"      # no decision point within reach; the way ahead is open
+    DEAD_END = "dead_end"
+    JUNCTION = "junction"      # side openings (and maybe front)
+    OPEN_SPACE = "open_space"
+    EXIT = "exit"              # nothing around the robot: it is outside the maze
+
+
+@dataclass(frozen=True)
+class Corner:
+    """Dimensions a turn needs (the seed's d1..d4), robot frame, metres.
+
+    Args:
+        entry_near: distance ahead to the near edge of the side opening.
+        entry_far: distance ahead to the far edge of the side opening.
+        width: the side corridor's width (entry_far - entry_near).
+        lateral: distance sideways from the robot to the side opening's mouth.
+    """
+
+    entry_near: float
+    entry_far: float
+    width: float
+    lateral: float
+
+
+@dataclass(frozen=True)
+class Junction:
+    """The nearest decision point beside or ahead of the robot."""
+
+    kind: JunctionKind
+    openings: frozenset[Opening] = frozenset()
+    distance_m: float = 0.0
+    corners: tuple[tuple[Opening, Corner], ...] = ()
+
+    def corner(self, opening: Opening) -> Corner | None:
+        return dict(self.corners).get(opening)
+
+
+@dataclass(frozen=True)
+class WallLine:
+    """A wall seen in one scan: the line ``p = x cos(alpha) + y sin(alpha)`` in the robot frame.
+
+    Args:
+        alpha: direction of the line's normal from the laser [rad], in (-pi, pi].
+        p: distance from the laser to the line [m], >= 0.
+        start, end: the observed extent's end points (robot frame) [m].
+        points: number of scan points supporting it.
+        sigma_alpha, sigma_p: standard deviations of the fit [rad], [m].
+    """
+
+    alpha: float
+    p: float
+    start: tuple[float, float]
+    end: tuple[float, float]
+    points: int = 0
+    sigma_alpha: float = 0.01
+    sigma_p: float = 0.01
+
+
+class Quality(str, enum.Enum):
+    """Flags saying which parts of a perception are not to be trusted."""
+
+    NO_VALID_BEAMS = "no_valid_beams"
+    TOO_FEW_POINTS = "too_few_points"
+    NO_STRONG_LINE = "no_strong_line"          # the compass has nothing to align to
+    LARGE_MISALIGNMENT = "large_misalignment"  # outside the compass's trusted range
+    NO_CORRIDOR = "no_corridor"                # no centring error (walls not found on both sides)
+
+
+@dataclass(frozen=True)
+class Perception:
+    """What laser vision made of one scan.
+
+    Args:
+        stamp: time of the scan [s].
+        misalignment_rad: compass angle e_z the robot must turn to align with the world, or None.
+        centre_error_m: corridor centring error e_y (positive: centre is to the left), or None.
+        junction: the nearest decision point.
+        door_candidate: the way ahead ends in a wall that may be a door.
+        landmarks: walls in view.
+        quality: what is not to be trusted.
+        min_range_m: nearest valid return [m] (inf if none).
+        minimap: world-aligned occupancy grid (read-only; 0 unknown, 1 free, 2 occupied).
+        minimap_cell_m: its cell size [m].
+    """
+
+    stamp: float
+    misalignment_rad: float | None
+    centre_error_m: float | None
+    junction: Junction
+    door_candidate: bool = False
+    landmarks: tuple[WallLine, ...] = ()
+    quality: frozenset[Quality] = frozenset()
+    min_range_m: float = float("inf")
+    minimap: np.ndarray | None = field(default=None, compare=False, repr=False)
+    minimap_cell_m: float = 0.05
+
+    def to_json(self) -> dict:
+        """The record as JSON-ready data (the ``mazebt perceive`` output)."""
+        j = self.junction
+        return {
+            "stamp": self.stamp,
+            "misalignment_rad": self.misalignment_rad,
+            "centre_error_m": self.centre_error_m,
+            "junction": {
+                "kind": j.kind.value,
+                "openings": sorted(o.value for o in j.openings),
+                "distance_m": j.distance_m,
+            },
+            "door_candidate": self.door_candidate,
+            "landmarks": [
+                {"alpha": w.alpha, "p": w.p, "start": list(w.start), "end": list(w.end)}
+                for w in self.landmarks
+            ],
+            "quality": sorted(q.value for q in self.quality),
+            "min_range_m": self.min_range_m if np.isfinite(self.min_range_m) else None,
+        }
