@@ -1,0 +1,503 @@
+"""Localisation on wall landmarks: an extended Kalman filter (filterpy) plus the wall map.
+
+State ``x = [x, y, theta]`` in the map frame (the start pose is the map origin). Each tick:
+
+1. **Predict** from the odometry increment ``d = (d_x, d_y, d_theta)`` (body frame, see
+   :func:`~mazebt.world_model.motion_model.odometry_increment`)::
+
+       x^- = f(x, d, 1)                  F = df/dx,  G = df/du
+       P^- = F P F^T + G M G^T            M = diag(sigma_x^2, sigma_y^2, sigma_theta^2)
+
+   with the increment noise M scaled by the motion of the step (``localisation.yaml``).
+
+2. **Update** with every landmark associated to a mapped wall ``(alpha_w, r_w)``::
+
+       h(x) = [ alpha_w - theta,  r_w - (x cos(alpha_w) + y sin(alpha_w)) ]
+       H    = dh/dx = [[ 0,            0,            -1 ],
+                       [ -cos(alpha_w), -sin(alpha_w),  0 ]]
+
+   If the predicted distance is negative the robot sees the line from its other side, and h
+   becomes ``(alpha_w - theta + pi, -(r_w - ...))`` (second row of H negated), so the prediction
+   has the observation's convention ``p >= 0``. The residual wraps its angle; the measurement
+   noise is the landmark's ``R = diag(sigma_alpha^2, sigma_p^2)`` plus the wall's own uncertainty
+   mapped through ``H_w = dh/d(alpha_w, r_w)``::
+
+       R_eff = R + H_w Sigma_w H_w^T,   H_w = [[1, 0], [x sin(alpha_w) - y cos(alpha_w), 1]]
+
+3. **Map**: associated landmarks refine and extend their walls (seen from the posterior); the
+   others found new walls.
+
+Robot software: this module never reads ground truth and never imports the simulator.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+
+from mazebt import yamlsource
+from mazebt.robot.messages import Odometry
+from mazebt.validate import Checker
+from mazebt.vision.perception import WallLine
+from mazebt.world_model import motion_model
+from mazebt.world_model.motion_model import wrap_angle
+from mazebt.world_model.wall_map import MapConfig, MapWall, WallMap, observation_to_map
+
+DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "localisation.yaml"))
+
+
+# ---- configuration ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class InitialConfig:
+    sigma_xy: float
+    sigma_theta: float
+
+
+@dataclass(frozen=True)
+class ProcessNoise:
+    """Odometry increment noise (see ``localisation.yaml`` for each term's meaning)."""
+
+    distance_fraction: float
+    lateral_fraction: float
+    distance_random_walk: float
+    heading_per_rad: float
+    heading_per_m: float
+    floor_m: float
+    floor_rad: float
+
+
+@dataclass(frozen=True)
+class OdometryGuard:
+    max_step_m: float
+    max_step_rad: float
+
+
+@dataclass(frozen=True)
+class MeasurementConfig:
+    min_sigma_alpha: float
+    min_sigma_p: float
+    sigma_scale: float
+    min_length_m: float
+    update_gate_chi2: float
+
+
+@dataclass(frozen=True)
+class LocalisationConfig:
+    """All localisation settings; build with :func:`load_localisation_config`."""
+
+    initial: InitialConfig
+    process_noise: ProcessNoise
+    odometry: OdometryGuard
+    measurement: MeasurementConfig
+    map: MapConfig
+    learn_map: bool
+
+
+_SECTIONS = {"initial": InitialConfig, "process_noise": ProcessNoise, "odometry": OdometryGuard,
+             "measurement": MeasurementConfig, "map": MapConfig}
+_POSITIVE = {"max_step_m", "max_step_rad", "sigma_scale", "gate_chi2", "update_gate_chi2",
+             "max_angle_rad", "max_offset_m", "min_sigma_alpha", "min_sigma_p", "min_sigma_r"}
+
+
+def parse_localisation_config(data: Any, source: yamlsource.Source) -> LocalisationConfig:
+    """Validate localisation settings (every problem reported with its key path and line).
+
+    Args:
+        data: parsed YAML.
+        source: where it came from.
+
+    Returns:
+        The settings.
+
+    Raises:
+        UserError: listing every problem.
+    """
+    c = Checker(source)
+    top = c.mapping((), data, required=list(_SECTIONS))
+    c.raise_if_any()
+    parts: dict[str, Any] = {}
+    learn = True
+    for sec, cls in _SECTIONS.items():
+        names = list(cls.__dataclass_fields__)
+        extra = ["learn"] if sec == "map" else []
+        raw = c.mapping((sec,), top.get(sec), required=names, optional=extra) or {}
+        vals = {}
+        for k, v in raw.items():
+            if k == "learn":
+                if not isinstance(v, bool):
+                    c.fail((sec, k), f"expected true or false, got {v!r}")
+                else:
+                    learn = v
+                continue
+            x = c.number((sec, k), v, minimum=0.0, positive=k in _POSITIVE)
+            if x is not None:
+                vals[k] = x
+        parts[sec] = cls(**vals) if set(vals) == set(names) else None
+    c.raise_if_any()
+    return LocalisationConfig(learn_map=learn, **parts)
+
+
+def load_localisation_config(path: str | Path | None = None) -> LocalisationConfig:
+    """Load and validate localisation settings (the packaged defaults when ``path`` is None).
+
+    Args:
+        path: a YAML file with every section of ``localisation.yaml``.
+
+    Returns:
+        The settings.
+
+    Raises:
+        UserError: for a missing file, malformed YAML or a wrong value.
+    """
+    if path is None:
+        return _default_config()
+    data, source = yamlsource.load(path)
+    return parse_localisation_config(data, source)
+
+
+@functools.lru_cache(maxsize=1)
+def _default_config() -> LocalisationConfig:
+    data, source = yamlsource.load(DEFAULT_PATH)
+    return parse_localisation_config(data, source)
+
+
+# ---- measurement model -----------------------------------------------------------------------
+def seen_from_behind(x: np.ndarray, alpha_w: float, r_w: float) -> bool:
+    """True when the line's predicted distance ``r_w - (x cos(alpha_w) + y sin(alpha_w))`` < 0."""
+    xv = np.asarray(x, dtype=float).reshape(3)
+    return r_w - (xv[0] * math.cos(alpha_w) + xv[1] * math.sin(alpha_w)) < 0.0
+
+
+def h_line(x: np.ndarray, alpha_w: float, r_w: float, flip: bool = False) -> np.ndarray:
+    """Predicted observation ``h(x) = [alpha_w - theta, r_w - (x cos(alpha_w) + y sin(alpha_w))]``.
+
+    Args:
+        x: pose [x, y, theta].
+        alpha_w, r_w: the world line.
+        flip: the line is seen from its other side: return ``(alpha + pi, -p)``.
+
+    Returns:
+        ``[alpha, p]`` as a (2, 1) column (filterpy's convention); alpha wrapped.
+    """
+    xv = np.asarray(x, dtype=float).reshape(3)
+    a = alpha_w - xv[2]
+    p = r_w - (xv[0] * math.cos(alpha_w) + xv[1] * math.sin(alpha_w))
+    if flip:
+        a, p = a + math.pi, -p
+    return np.array([[wrap_angle(a)], [p]])
+
+
+def h_jacobian(x: np.ndarray, alpha_w: float, r_w: float, flip: bool = False) -> np.ndarray:
+    """H = dh/dx = [[0, 0, -1], [-cos(alpha_w), -sin(alpha_w), 0]] (row 2 negated when flipped).
+
+    Args:
+        x: pose [x, y, theta] (H does not depend on it).
+        alpha_w, r_w: the world line.
+        flip: as in :func:`h_line`.
+
+    Returns:
+        The 2 x 3 Jacobian.
+    """
+    del x, r_w
+    sgn = -1.0 if flip else 1.0
+    return np.array([[0.0, 0.0, -1.0],
+                     [-sgn * math.cos(alpha_w), -sgn * math.sin(alpha_w), 0.0]])
+
+
+def h_map_jacobian(x: np.ndarray, alpha_w: float, flip: bool = False) -> np.ndarray:
+    """H_w = dh/d(alpha_w, r_w) = [[1, 0], [x sin(alpha_w) - y cos(alpha_w), 1]] (row 2 negated
+    when flipped): maps the wall's own covariance into measurement space.
+
+    Args:
+        x: pose [x, y, theta].
+        alpha_w: the wall's normal direction.
+        flip: as in :func:`h_line`.
+
+    Returns:
+        The 2 x 2 Jacobian.
+    """
+    xv = np.asarray(x, dtype=float).reshape(3)
+    sgn = -1.0 if flip else 1.0
+    return np.array([[1.0, 0.0],
+                     [sgn * (xv[0] * math.sin(alpha_w) - xv[1] * math.cos(alpha_w)), sgn]])
+
+
+def residual(z: np.ndarray, hx: np.ndarray) -> np.ndarray:
+    """``y = z - h(x)`` with the angle component wrapped to [-pi, pi).
+
+    Args:
+        z: observed ``[alpha, p]``.
+        hx: predicted ``[alpha, p]``.
+
+    Returns:
+        The residual in the shape of ``z``.
+    """
+    y = np.asarray(z, dtype=float) - np.asarray(hx, dtype=float)
+    flat = y.reshape(-1)
+    flat[0] = wrap_angle(flat[0])
+    return flat.reshape(y.shape)
+
+
+# ---- the filter ------------------------------------------------------------------------------
+class _PoseEKF(ExtendedKalmanFilter):
+    """filterpy's EKF with the nonlinear motion model ``f`` in the prediction of x."""
+
+    def __init__(self) -> None:
+        super().__init__(dim_x=3, dim_z=2, dim_u=3)
+        self.dt = 1.0
+
+    def predict_x(self, u: Any = 0) -> None:
+        self.x = motion_model.f(self.x, u, self.dt)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The localiser's output for one tick.
+
+    Args:
+        pose: (x, y, theta) in the map frame.
+        covariance: 3 x 3 covariance of the pose (read-only).
+        associated: landmarks that corrected the pose this tick.
+        added: walls founded this tick.
+        rejected: landmarks not used (invalid, too short, failed the update gate).
+        odometry_skipped: the odometry increment was a glitch (non-finite or a jump) and skipped.
+    """
+
+    pose: tuple[float, float, float]
+    covariance: np.ndarray = field(compare=False)
+    associated: int = 0
+    added: int = 0
+    rejected: int = 0
+    odometry_skipped: bool = False
+
+
+class Localiser:
+    """EKF pose tracking on wall landmarks, building the wall map as it goes.
+
+    Args:
+        config: settings (the packaged defaults when None).
+        pose: initial pose in the map frame (the map origin by default).
+        covariance: initial covariance (from ``initial`` in the config when None).
+        wall_map: a map to start from (empty when None).
+        learn_map: add and refine walls (the config's ``map.learn`` when None).
+    """
+
+    def __init__(self, config: LocalisationConfig | None = None,
+                 pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 covariance: np.ndarray | None = None, wall_map: WallMap | None = None,
+                 learn_map: bool | None = None):
+        self.config = config or load_localisation_config()
+        ini = self.config.initial
+        self._ekf = _PoseEKF()
+        self._ekf.x = np.array(pose, dtype=float).reshape(3, 1)
+        self._ekf.P = (np.array(covariance, dtype=float) if covariance is not None else
+                       np.diag([ini.sigma_xy ** 2, ini.sigma_xy ** 2, ini.sigma_theta ** 2]))
+        self.wall_map = wall_map if wall_map is not None else WallMap(self.config.map)
+        self.learn_map = self.config.learn_map if learn_map is None else learn_map
+        self._last_odom: tuple[float, float, float] | None = None
+        self._skipped = False
+
+    # ---- reading -----------------------------------------------------------------------------
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        x = self._ekf.x.reshape(3)
+        return float(x[0]), float(x[1]), float(x[2])
+
+    @property
+    def covariance(self) -> np.ndarray:
+        p = self._ekf.P.copy()
+        p.setflags(write=False)
+        return p
+
+    # ---- prediction --------------------------------------------------------------------------
+    def increment_noise(self, d: np.ndarray) -> np.ndarray:
+        """M, the covariance of an odometry increment, scaled by its motion.
+
+        ``sigma_x = k_d |d| + floor``, ``sigma_y = k_l |d| + floor`` (plus a random-walk variance
+        ``k_rw^2 |d|`` on both), ``sigma_theta = k_t |d_theta| + k_tm |d| + floor``.
+
+        Args:
+            d: increment (d_x, d_y, d_theta).
+
+        Returns:
+            The 3 x 3 diagonal covariance in the body frame.
+        """
+        pn = self.config.process_noise
+        dist = math.hypot(d[0], d[1])
+        rw = pn.distance_random_walk ** 2 * dist
+        sx = pn.distance_fraction * dist + pn.floor_m
+        sy = pn.lateral_fraction * dist + pn.floor_m
+        st = pn.heading_per_rad * abs(d[2]) + pn.heading_per_m * dist + pn.floor_rad
+        return np.diag([sx ** 2 + rw, sy ** 2 + rw, st ** 2])
+
+    def predict_increment(self, d: np.ndarray) -> bool:
+        """Predict with a body-frame odometry increment (u dt = d, dt = 1).
+
+        Args:
+            d: (d_x, d_y, d_theta) since the last prediction.
+
+        Returns:
+            False when the increment was not finite or a jump, and was skipped.
+        """
+        d = np.asarray(d, dtype=float).reshape(3)
+        guard = self.config.odometry
+        if not np.all(np.isfinite(d)) or math.hypot(d[0], d[1]) > guard.max_step_m \
+                or abs(d[2]) > guard.max_step_rad:
+            return False
+        self._predict(d, 1.0, self.increment_noise(d))
+        return True
+
+    def predict_velocity(self, u: np.ndarray, dt: float) -> bool:
+        """Predict with body-frame velocities (v_x, v_y, omega) held for ``dt`` seconds.
+
+        Args:
+            u: commanded or measured velocities.
+            dt: time step [s].
+
+        Returns:
+            False when the input was not finite or implied a jump, and was skipped.
+        """
+        u = np.asarray(u, dtype=float).reshape(3)
+        if not math.isfinite(dt) or dt <= 0.0:
+            return False
+        return self.predict_increment(u * dt)
+
+    def predict_odometry(self, odom: Odometry) -> bool:
+        """Predict from a new odometry reading (the first one only sets the baseline).
+
+        Args:
+            odom: the newest odometry.
+
+        Returns:
+            False when the increment was skipped (a glitch); the baseline moves on regardless, so
+            one glitch costs one increment, not the rest of the run.
+        """
+        cur = (float(odom.x), float(odom.y), float(odom.a))
+        if not all(math.isfinite(v) for v in cur):
+            return False
+        prev, self._last_odom = self._last_odom, cur
+        if prev is None:
+            return True
+        return self.predict_increment(motion_model.odometry_increment(prev, cur))
+
+    def _predict(self, u: np.ndarray, dt: float, m: np.ndarray) -> None:
+        ekf = self._ekf
+        ekf.dt = dt
+        ekf.F = motion_model.jacobian_x(ekf.x, u, dt)
+        g = motion_model.jacobian_u(ekf.x, u, dt) / dt   # noise is on the increment u dt
+        ekf.Q = g @ m @ g.T
+        ekf.predict(u=u)
+        ekf.P = 0.5 * (ekf.P + ekf.P.T)
+
+    # ---- correction --------------------------------------------------------------------------
+    def _measurement_cov(self, w: WallLine) -> np.ndarray:
+        mc = self.config.measurement
+        sa = max(float(w.sigma_alpha), mc.min_sigma_alpha) * mc.sigma_scale
+        sp = max(float(w.sigma_p), mc.min_sigma_p) * mc.sigma_scale
+        return np.diag([sa ** 2, sp ** 2])
+
+    def _usable(self, w: WallLine) -> bool:
+        vals = (w.alpha, w.p, w.sigma_alpha, w.sigma_p, *w.start, *w.end)
+        try:
+            if not all(math.isfinite(float(v)) for v in vals):
+                return False
+        except (TypeError, ValueError):
+            return False
+        if w.p < 0.0 or w.sigma_alpha < 0.0 or w.sigma_p < 0.0:
+            return False
+        length = math.hypot(w.end[0] - w.start[0], w.end[1] - w.start[1])
+        return length >= self.config.measurement.min_length_m
+
+    def _correct(self, w: WallLine, wall: MapWall, r_meas: np.ndarray) -> bool:
+        ekf = self._ekf
+        flip = seen_from_behind(ekf.x, wall.alpha, wall.r)
+        hw = h_map_jacobian(ekf.x, wall.alpha, flip)
+        r_eff = r_meas + hw @ wall.cov @ hw.T
+        z = np.array([[wrap_angle(w.alpha)], [w.p]])
+        hj = h_jacobian(ekf.x, wall.alpha, wall.r, flip)
+        nu = residual(z, h_line(ekf.x, wall.alpha, wall.r, flip))
+        s = hj @ ekf.P @ hj.T + r_eff
+        try:
+            d2 = float(nu.T @ np.linalg.solve(s, nu))
+        except np.linalg.LinAlgError:
+            return False
+        if not math.isfinite(d2) or d2 > self.config.measurement.update_gate_chi2:
+            return False
+        ekf.update(z, h_jacobian, h_line, R=r_eff, args=(wall.alpha, wall.r, flip),
+                   hx_args=(wall.alpha, wall.r, flip), residual=residual)
+        ekf.x[2, 0] = wrap_angle(ekf.x[2, 0])
+        ekf.P = 0.5 * (ekf.P + ekf.P.T)
+        return True
+
+    def update(self, landmarks: Sequence[WallLine]) -> Estimate:
+        """Correct the pose with the landmarks of one scan and grow the map.
+
+        Associations are made at the prior (so the order of landmarks does not matter), each
+        associated landmark then updates the filter in turn; afterwards the map is refined and
+        extended from the posterior.
+
+        Args:
+            landmarks: walls seen in the current scan (robot frame).
+
+        Returns:
+            The estimate after the update.
+        """
+        ok = [w for w in landmarks if self._usable(w)]
+        rejected = len(landmarks) - len(ok)
+        x0, p0 = self._ekf.x.copy(), self._ekf.P.copy()
+        pairs: list[tuple[WallLine, int | None, np.ndarray]] = []
+        for w in ok:
+            r_meas = self._measurement_cov(w)
+            mo = observation_to_map(w.alpha, w.p, w.start, w.end, x0, p0, r_meas)
+            idx, _ = self.wall_map.associate(mo)
+            pairs.append((w, idx, r_meas))
+        associated = 0
+        used: list[bool] = []
+        for w, idx, r_meas in pairs:
+            hit = idx is not None and self._correct(w, self.wall_map[idx], r_meas)
+            associated += hit
+            used.append(hit)
+        added = 0
+        if self.learn_map:
+            x1, p1 = self._ekf.x.copy(), self._ekf.P.copy()
+            for (w, idx, r_meas), hit in zip(pairs, used):
+                mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
+                if idx is not None:
+                    if hit:
+                        self.wall_map.merge(idx, mo)
+                    else:
+                        rejected += 1  # failed the update gate: an outlier, keep it off the map
+                    continue
+                idx2, _ = self.wall_map.associate(mo)  # the posterior may now match a wall
+                if idx2 is not None:
+                    self.wall_map.merge(idx2, mo)
+                elif mo.length >= self.config.map.min_new_length_m:
+                    self.wall_map.add(mo)
+                    added += 1
+                else:
+                    rejected += 1
+        else:
+            rejected += len(used) - sum(used)
+        return Estimate(self.pose, self.covariance, associated, added, rejected, self._skipped)
+
+    def step(self, odom: Odometry | None, landmarks: Sequence[WallLine] = ()) -> Estimate:
+        """One tick: predict from odometry, then correct with the scan's landmarks.
+
+        Args:
+            odom: newest odometry (None: no prediction this tick).
+            landmarks: walls seen in the newest scan.
+
+        Returns:
+            The estimate.
+        """
+        self._skipped = False
+        if odom is not None:
+            self._skipped = not self.predict_odometry(odom)
+        return self.update(landmarks)
