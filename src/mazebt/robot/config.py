@@ -105,7 +105,7 @@ def _load(path: Path) -> RobotConfig:
                 v = c.number((key, name), value, positive=True)
             if v is not None:
                 vals[name] = v
-        return cls(**vals) if len(vals) == len(names) else None
+        return cls(**vals) if set(vals) == set(names) else None  # unknown or bad keys: no record
 
     limits = section("limits", Limits)
     footprint = section("footprint", Footprint)

@@ -68,24 +68,39 @@ def _merge(base: dict, over: dict) -> dict:
 SECTIONS = {"laser": LaserNoise, "odometry": OdometryDrift, "rules": Rules}
 
 
+# Settings that must be strictly positive (a zero would end every attempt at once or stall doors).
+POSITIVE = {"time_limit_s", "idle_limit_s", "door_request_range_m", "door_speed_mps"}
+# Signed errors; a scale error must stay above -1 or odometry would run backwards.
+SIGNED = {"distance_scale_error", "heading_scale_error", "heading_drift_rad_per_m"}
+
+
 def parse_sim_config(data: Any, source: yamlsource.Source) -> SimConfig:
+    """Validate complete simulator settings (every key present), collecting every problem.
+
+    Raises:
+        UserError: one problem per bad value, with key path (and line when ``source`` knows it).
+    """
     c = Checker(source)
     top = c.mapping((), data, optional=["physics_rate_hz", *SECTIONS])
-    c.raise_if_any()
+    if top is None:
+        c.raise_if_any()
     rate = c.number(("physics_rate_hz",), top.get("physics_rate_hz"), minimum=5.0)
     parts = {}
     for sec, cls in SECTIONS.items():
         raw = c.mapping((sec,), top.get(sec), required=[f.name for f in fields(cls)])
         vals = {}
         for k, v in (raw or {}).items():
-            lo = None if k in ("distance_scale_error", "heading_scale_error",
-                               "heading_drift_rad_per_m") else 0.0
-            x = c.number((sec, k), v, minimum=lo)
+            if k in SIGNED:
+                x = c.number((sec, k), v)
+                if x is not None and k != "heading_drift_rad_per_m" and x <= -1.0:
+                    c.fail((sec, k), f"must be larger than -1 (a scale factor 1 + error), got {v}")
+            else:
+                x = c.number((sec, k), v, minimum=0.0, positive=k in POSITIVE)
             if x is not None:
                 vals[k] = x
         if sec == "laser" and vals.get("dropout_rate", 0.0) > 1.0:
             c.fail((sec, "dropout_rate"), "is a fraction, must be at most 1")
-        parts[sec] = cls(**vals) if len(vals) == len(fields(cls)) else None
+        parts[sec] = cls(**vals) if set(vals) == {f.name for f in fields(cls)} else None
     c.raise_if_any()
     return SimConfig(rate, **parts)
 
@@ -97,21 +112,30 @@ def load_sim_config(path: str | Path | None = None,
     Args:
         path: a YAML file holding some or all settings; missing ones take the packaged defaults.
         overrides: nested settings applied on top, e.g. ``{"laser": {"noise_sigma": 0.02}}``.
+
+    Returns:
+        The validated settings.
+
+    Raises:
+        UserError: every bad value, named by file, line and key path (e.g. ``laser.noise_sigma``).
     """
-    base, _ = _defaults()
-    data: dict = base
-    name = str(DEFAULT_PATH)
-    if path is not None:
-        user, source = yamlsource.load(path)
-        Checker(source).mapping((), user, optional=["physics_rate_hz", *SECTIONS])
-        if not isinstance(user, dict):
-            parse_sim_config(user, source)  # raises the clear error
-        data, name = _merge(base, user), str(path)
-    if overrides:
-        data = _merge(data, overrides)
     if path is None and not overrides:
         return _default_config()
-    return parse_sim_config(data, yamlsource.Source(name))
+    base, _ = _defaults()
+    data: dict = base
+    source = yamlsource.Source("<overrides>")
+    if path is not None:
+        user, source = yamlsource.load(path)
+        if user is None:
+            user = {}  # an empty file changes nothing
+        if not isinstance(user, dict):
+            parse_sim_config(user, source)  # raises the clear error
+        data = _merge(base, user)
+    if overrides:
+        if path is not None:
+            source = yamlsource.Source(f"{path} (with overrides)", source.lines)
+        data = _merge(data, overrides)
+    return parse_sim_config(data, source)
 
 
 @functools.lru_cache(maxsize=1)

@@ -83,10 +83,11 @@ def raycast(
     inv_len = 1.0 / np.hypot(ex, ey)
     nx, ny = -ey * inv_len, ex * inv_len
     c = nx * ax + ny * ay
-    # Beam index intervals; a segment may also wrap past 2*pi back onto the first beams.
+    # Beam index intervals; a segment may also wrap past 2*pi back onto the first beams, and a
+    # field of view wider than 2*pi (allowed up to 6.4 rad) sees it again one turn later.
     eps = 1e-9
-    lo_i = np.concatenate((lo, lo - TWO_PI)) / increment
-    hi_i = np.concatenate((lo + span, lo + span - TWO_PI)) / increment
+    lo_i = np.concatenate((lo, lo - TWO_PI, lo + TWO_PI)) / increment
+    hi_i = np.concatenate((lo + span, lo + span - TWO_PI, lo + span + TWO_PI)) / increment
     i0 = np.maximum(np.ceil(lo_i - eps), 0).astype(np.int64)
     i1 = np.minimum(np.floor(hi_i + eps), beams - 1).astype(np.int64)
     counts = np.maximum(i1 - i0 + 1, 0)

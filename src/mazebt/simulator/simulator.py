@@ -34,6 +34,8 @@ from mazebt.simulator.world import World
 
 OUTCOMES = ("exit", "collision", "idle", "timeout")
 CLEARANCE_HORIZON = 1.0  # clearances beyond this [m] are not resolved exactly
+SWEEP_RESOLUTION = 0.005  # [m] largest footprint motion between collision checks near a wall
+EVENT_TIME_TOL = 1e-9  # [s] an event due at t fires at the step that reaches t
 
 
 def wrap(a: float) -> float:
@@ -84,8 +86,10 @@ class Simulator:
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.dt = 1.0 / self.config.physics_rate_hz
-        self.time = 0.0
-        self.pose = tuple(float(v) for v in world.start)
+        self.steps = 0
+        self.time = 0.0  # always steps * dt, so long runs do not accumulate rounding
+        x0, y0, th0 = (float(v) for v in world.start)
+        self.pose = (x0, y0, wrap(th0))  # headings are always in [-pi, pi)
         self.velocity = (0.0, 0.0, 0.0)  # actual body-frame (vx, vy, omega)
         self.reference = BaseReference()
         self.odom = (0.0, 0.0, 0.0)
@@ -105,6 +109,8 @@ class Simulator:
         self._exit = Polygon(world.exit)
         shapely.prepare(self._exit)
         self._pending = list(range(len(world.events)))
+        self._regions = {i: _prepared(ev.when_robot_in) for i, ev in enumerate(world.events)
+                         if ev.when_robot_in is not None}
         self._scan_cache: tuple[float, LaserScan] | None = None
         self.clearance = self._clearance(self.pose)
 
@@ -156,28 +162,33 @@ class Simulator:
         if self.outcome is not None:
             return self.outcome
         dt = self.dt
-        self._move_doors(dt)
+        if self._move_doors(dt):
+            # A moving door changed the obstacles: the clearance from the last step is stale.
+            self.clearance = self._clearance(self.pose)
         self._accelerate(dt)
         vx, vy, om = self.velocity
         before = self.pose
+        # No point of the footprint moves further than |v| dt + |omega| dt r_corner in one step.
         reach = math.hypot(vx, vy) * dt + abs(om) * dt * math.hypot(
             self.robot.footprint.length / 2, self.robot.footprint.width / 2)
         n_sub = 1
         if self.clearance <= reach + 1e-3:  # close to a wall: check the sweep finely
-            n_sub = max(1, math.ceil(reach / 0.005))
+            n_sub = max(1, math.ceil(reach / SWEEP_RESOLUTION))
         pose = before
         for k in range(n_sub):
             pose = _integrate(pose, vx, vy, om, dt / n_sub)
             if n_sub > 1 and self._clearance(pose) <= 0.0:
                 break
         self.pose = pose
-        self.time += dt
+        self.steps += 1
+        self.time = self.steps * dt
         true_step = math.hypot(pose[0] - before[0], pose[1] - before[1])
         self.distance += true_step
         self._update_odometry(before, pose, true_step)
+        self._fire_events()
+        # After the events, so a wall that appears on the robot or just ahead of it counts now.
         self.clearance = self._clearance(pose)
         self.min_clearance = min(self.min_clearance, self.clearance)
-        self._fire_events()
         self._judge(vx, vy, om)
         return self.outcome
 
@@ -199,7 +210,9 @@ class Simulator:
         dom = max(-lim.alpha_max * dt, min(lim.alpha_max * dt, r.omega - om))
         self.velocity = (vx + dvx, vy + dvy, om + dom)
 
-    def _move_doors(self, dt: float) -> None:
+    def _move_doors(self, dt: float) -> bool:
+        """Slide every moving door by ``door_speed * dt`` along its length; True if any moved."""
+        moved = False
         for d in self.doors.values():
             if d.opened != d.target:
                 (x1, y1), (x2, y2) = d.segment
@@ -208,6 +221,8 @@ class Simulator:
                 d.opened = min(d.target, d.opened + step) if d.target > d.opened \
                     else max(d.target, d.opened - step)
                 self._segs = None
+                moved = True
+        return moved
 
     def _update_odometry(self, before, after, true_step: float) -> None:
         od = self.config.odometry
@@ -236,9 +251,8 @@ class Simulator:
         x, y = self.pose[0], self.pose[1]
         for i in list(self._pending):
             ev = self.world.events[i]
-            due = (ev.at is not None and self.time >= ev.at) or (
-                ev.when_robot_in is not None and Polygon(ev.when_robot_in).contains(
-                    shapely.Point(x, y)))
+            due = (ev.at is not None and self.time >= ev.at - EVENT_TIME_TOL) or (
+                i in self._regions and bool(shapely.contains_xy(self._regions[i], x, y)))
             if not due:
                 continue
             self._pending.remove(i)
@@ -296,6 +310,12 @@ class Simulator:
 
     def odometry(self) -> Odometry:
         return Odometry(*self.odom, stamp=self.time)
+
+
+def _prepared(points) -> Polygon:
+    poly = Polygon(points)
+    shapely.prepare(poly)
+    return poly
 
 
 def _flat(seg) -> tuple:
