@@ -17,6 +17,9 @@ import numpy as np
 from shapely.geometry import Polygon
 
 TWO_PI = 2.0 * math.pi
+# Corner signs of a box, counter-clockwise from (+x, +y), as (4, 1) columns for broadcasting.
+_CORNER_X = np.array([[1.0], [-1.0], [-1.0], [1.0]])
+_CORNER_Y = np.array([[1.0], [1.0], [-1.0], [-1.0]])
 
 
 def footprint_polygon(footprint, pose) -> Polygon:
@@ -28,9 +31,11 @@ def footprint_corners(hx: float, hy: float, pose) -> np.ndarray:
     """World coordinates (4, 2) of a ``2hx`` by ``2hy`` rectangle at ``pose``."""
     x, y, th = pose
     c, s = math.cos(th), math.sin(th)
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    return np.column_stack((x + c * local[:, 0] - s * local[:, 1],
-                            y + s * local[:, 0] + c * local[:, 1]))
+    # Corner (lx, ly) = (+-hx, +-hy) goes to (x + c lx - s ly, y + s lx + c ly); in scalar
+    # arithmetic, since this runs every physics step.
+    cx, sx, cy, sy = c * hx, s * hx, c * hy, s * hy
+    return np.array([[x + cx - sy, y + sx + cy], [x - cx - sy, y - sx + cy],
+                     [x - cx + sy, y - sx - cy], [x + cx + sy, y + sx - cy]])
 
 
 def near(segs: np.ndarray, x: float, y: float, radius: float) -> np.ndarray:
@@ -118,11 +123,14 @@ def rectangle_clearance(segs: np.ndarray, pose, hx: float, hy: float, radius: fl
     if len(s) == 0:
         return radius
     c, sn = math.cos(th), math.sin(th)
-    # Segment end points in the rectangle's frame.
-    px1 = c * (s[:, 0] - x) + sn * (s[:, 1] - y)
-    py1 = -sn * (s[:, 0] - x) + c * (s[:, 1] - y)
-    px2 = c * (s[:, 2] - x) + sn * (s[:, 3] - y)
-    py2 = -sn * (s[:, 2] - x) + c * (s[:, 3] - y)
+    # Segment end points in the rectangle's frame, p' = R(-theta) (p - (x, y)); column 0 holds the
+    # first end point of every segment, column 1 the second (whole-array operations: the call
+    # count, not the arithmetic, is what costs at a few dozen segments).
+    d = s - (x, y, x, y)
+    dx, dy = d[:, 0::2], d[:, 1::2]
+    px = c * dx + sn * dy
+    py = -sn * dx + c * dy
+    px1, py1, px2, py2 = px[:, 0], py[:, 0], px[:, 1], py[:, 1]
     # Separating-axis test on x, y and the segment normal.
     ex, ey = px2 - px1, py2 - py1
     overlap_x = (np.minimum(px1, px2) <= hx) & (np.maximum(px1, px2) >= -hx)
@@ -130,16 +138,15 @@ def rectangle_clearance(segs: np.ndarray, pose, hx: float, hy: float, radius: fl
     overlap_n = np.abs(ex * py1 - ey * px1) <= hx * np.abs(ey) + hy * np.abs(ex)
     if np.any(overlap_x & overlap_y & overlap_n):
         return 0.0
-    # Disjoint convex shapes: the closest pair has a vertex of one of them.
-    def point_box(px, py):
-        return np.hypot(np.maximum(np.abs(px) - hx, 0.0), np.maximum(np.abs(py) - hy, 0.0))
-
-    best = np.minimum(point_box(px1, py1), point_box(px2, py2))
+    # Disjoint convex shapes: the closest pair has a vertex of one of them. Segment end points to
+    # the box: |max(|p| - h, 0)|; box corners q to the segments: |p1 + u e - q| with
+    # u = clip((q - p1) . e / |e|^2, 0, 1), all four corners at once by broadcasting.
+    to_box = np.hypot(np.maximum(np.abs(px) - hx, 0.0), np.maximum(np.abs(py) - hy, 0.0))
     len2 = ex * ex + ey * ey
-    for qx, qy in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)):
-        u = np.clip(((qx - px1) * ex + (qy - py1) * ey) / len2, 0.0, 1.0)
-        best = np.minimum(best, np.hypot(px1 + u * ex - qx, py1 + u * ey - qy))
-    return float(min(best.min(), radius))
+    qx, qy = hx * _CORNER_X, hy * _CORNER_Y
+    u = np.minimum(np.maximum(((qx - px1) * ex + (qy - py1) * ey) / len2, 0.0), 1.0)
+    to_corner = np.hypot(px1 + u * ex - qx, py1 + u * ey - qy)
+    return float(min(to_box.min(), to_corner.min(), radius))
 
 
 def point_segment_distance(px: float, py: float, seg) -> float:
