@@ -20,6 +20,8 @@ TWO_PI = 2.0 * math.pi
 # Corner signs of a box, counter-clockwise from (+x, +y), as (4, 1) columns for broadcasting.
 _CORNER_X = np.array([[1.0], [-1.0], [-1.0], [1.0]])
 _CORNER_Y = np.array([[1.0], [1.0], [-1.0], [-1.0]])
+# Angle offsets of a segment's beam interval: as is, one turn earlier, one turn later; (3, 1).
+_TURNS = np.array([[0.0], [-TWO_PI], [TWO_PI]])
 
 
 def footprint_polygon(footprint, pose) -> Polygon:
@@ -90,9 +92,11 @@ def raycast(
     c = nx * ax + ny * ay
     # Beam index intervals; a segment may also wrap past 2*pi back onto the first beams, and a
     # field of view wider than 2*pi (allowed up to 6.4 rad) sees it again one turn later.
+    # The copy one turn later can only reach a beam when the field of view spans 2*pi.
     eps = 1e-9
-    lo_i = np.concatenate((lo, lo - TWO_PI, lo + TWO_PI)) / increment
-    hi_i = np.concatenate((lo + span, lo + span - TWO_PI, lo + span + TWO_PI)) / increment
+    turns = _TURNS if TWO_PI / increment - 1e-6 <= beams - 1 else _TURNS[:2]
+    lo_i = ((lo + turns) / increment).ravel()
+    hi_i = (((lo + span) + turns) / increment).ravel()
     i0 = np.maximum(np.ceil(lo_i - eps), 0).astype(np.int64)
     i1 = np.minimum(np.floor(hi_i + eps), beams - 1).astype(np.int64)
     counts = np.maximum(i1 - i0 + 1, 0)
