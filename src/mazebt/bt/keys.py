@@ -1,0 +1,19 @@
+"""The blackboard keys maze leaves share, declared once so their meaning is written in one place.
+
+Leaves list the ones they read and write in ``READS`` / ``WRITES``; the supervisor declares the
+ones it writes each tick (``perception``, ``odometry``, ``scan``, ``time``, the configurations) and
+the ones it reads after the tick (``command_safe``, ``door_request``).
+"""
+
+from mazebt.bt.leaf import Key
+
+PERCEPTION = Key("perception", "what laser vision made of this tick's scan", "Perception")
+ODOMETRY = Key("odometry", "this tick's odometry", "Odometry")
+SCAN = Key("scan", "this tick's laser scan", "LaserScan")
+TIME = Key("time", "the robot's clock at this tick [s]", "float")
+ROBOT_CONFIG = Key("robot_config", "limits, footprint and gains of the robot", "RobotConfig")
+MOTION_CONFIG = Key("motion_config", "motion-skill parameters", "MotionConfig")
+COMMAND = Key("command", "base reference a motion skill asks for", "BaseReference")
+COMMAND_SAFE = Key("command_safe", "the reference after the safety guard: what is sent", "BaseReference")
+DOOR_REQUEST = Key("door_request", "True to send an open-door request this tick", "bool")
+CHOSEN_OPENING = Key("chosen_opening", "the opening the maze-solving skill chose at this junction", "Opening")

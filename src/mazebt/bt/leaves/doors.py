@@ -1,0 +1,65 @@
+"""Door handling after the course's rule: stand still near the door, ask, wait, drive through.
+
+A door request only works when the base's commanded velocity is zero, so the door subtree is
+``stop -> request_door -> wait_door_open``; the wait has a timeout on the robot's clock and fails
+so the tree can move on (and the solver marks the place a dead end).
+"""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from mazebt.bt import keys
+from mazebt.bt.leaf import Leaf, Param
+from mazebt.bt.registry import register
+from mazebt.robot.messages import STOP
+from mazebt.vision.perception import JunctionKind, Opening
+
+
+@register
+class RequestDoor(Leaf):
+    """Ask for the door ahead to open (sent by the supervisor this tick); SUCCESS at once."""
+
+    TYPE = "request_door"
+    WRITES = (keys.DOOR_REQUEST, keys.COMMAND)
+
+    def update(self) -> Status:
+        self.set("command", STOP)
+        self.set("door_request", True)
+        return Status.SUCCESS
+
+
+@register
+class WaitDoorOpen(Leaf):
+    """Stand still until the way ahead opens; FAILURE after ``timeout`` seconds.
+
+    The door counts as open when the decision point ahead is no longer a dead end, or the
+    front is open.
+    """
+
+    TYPE = "wait_door_open"
+    READS = (keys.PERCEPTION, keys.TIME)
+    WRITES = (keys.COMMAND,)
+    PARAMS = (Param("timeout", float, 8.0, "seconds to wait before giving up", minimum=0.0),)
+
+    def initialise(self) -> None:
+        self._start = self.get("time", 0.0)
+
+    def update(self) -> Status:
+        self.set("command", STOP)
+        perception = self.get("perception")
+        if perception is not None:
+            j = perception.junction
+            if j.kind is not JunctionKind.DEAD_END and not perception.door_candidate and (
+                    j.kind is JunctionKind.CORRIDOR or Opening.FRONT in j.openings):
+                self.feedback_message = "door open"
+                return Status.SUCCESS
+        waited = self.get("time", 0.0) - self._start
+        if waited >= self.p.timeout:
+            self.feedback_message = f"no door opened in {self.p.timeout:.0f} s"
+            return Status.FAILURE
+        self.feedback_message = f"waiting {waited:.1f} s"
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        self.set("command", STOP)

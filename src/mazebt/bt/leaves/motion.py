@@ -1,0 +1,266 @@
+"""Motion skills as actions: each writes ``command`` every tick it runs.
+
+They are mutually exclusive by construction (one RUNNING leaf writes the command per tick) and
+report RUNNING until done, SUCCESS when done and FAILURE when they must give up. A preempted skill
+leaves a zero command behind so nothing keeps driving on a stale reference.
+"""
+
+from __future__ import annotations
+
+import math
+
+from py_trees.common import Status
+
+from mazebt.bt import keys
+from mazebt.bt.leaf import Leaf, Param
+from mazebt.bt.registry import register
+from mazebt.motion.corridor import follow_corridor, front_distance
+from mazebt.motion.safety import safe_reference, scan_points
+from mazebt.motion.turn import TurnTracker, turn_path
+from mazebt.robot.messages import STOP, BaseReference
+from mazebt.vision.perception import JunctionKind, Opening
+from mazebt.world_model.frames import LocalFrame
+from mazebt.world_model.motion_model import wrap_angle
+
+
+def _points(scan):
+    return scan_points(scan.ranges, scan.angles, scan.valid) if scan is not None else None
+
+
+class _MotionSkill(Leaf):
+    """Shared plumbing: configurations from the blackboard and a zero command on preemption."""
+
+    READS = (keys.PERCEPTION, keys.ODOMETRY, keys.SCAN, keys.ROBOT_CONFIG, keys.MOTION_CONFIG,
+             keys.TIME)
+    WRITES = (keys.COMMAND,)
+
+    @property
+    def robot(self):
+        return self.get("robot_config")
+
+    @property
+    def motion(self):
+        return self.get("motion_config")
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:  # preempted by a higher priority
+            self.set("command", STOP)
+
+
+@register
+class FollowCorridor(_MotionSkill):
+    """Drive along the corridor, centred (v_y = K_y e_y) and aligned (omega = K_z e_z).
+
+    SUCCESS once a decision point is within ``until_distance`` (when ``until_decision`` is set);
+    FAILURE when the way ahead stays blocked for ``blocked_timeout`` seconds.
+    """
+
+    TYPE = "follow_corridor"
+    PARAMS = (
+        Param("speed", float, None, "cruising speed [m/s] (default: motion.yaml corridor.speed)",
+              minimum=0.0),
+        Param("until_decision", bool, False, "succeed when a decision point is near"),
+        Param("until_distance", float, 0.6, "distance to the decision point that ends it [m]",
+              minimum=0.0),
+        Param("blocked_timeout", float, 3.0, "seconds blocked ahead before giving up", minimum=0.0),
+    )
+
+    def initialise(self) -> None:
+        self._blocked_since: float | None = None
+
+    def update(self) -> Status:
+        perception, scan = self.get("perception"), self.get("scan")
+        robot, motion = self.robot, self.motion
+        if perception is None or scan is None or robot is None or motion is None:
+            self.set("command", STOP)
+            self.feedback_message = "waiting for the first scan"
+            return Status.RUNNING
+        j = perception.junction
+        if self.p.until_decision and j.kind is not JunctionKind.CORRIDOR \
+                and j.distance_m <= self.p.until_distance:
+            self.feedback_message = f"{j.kind.value} reached"
+            return Status.SUCCESS
+        front = front_distance(_points(scan), robot.footprint.width / 2 + 0.02)
+        cmd = follow_corridor(perception.misalignment_rad, perception.centre_error_m, front,
+                              motion.corridor, robot.gains.get("k_y", 1.0),
+                              robot.gains.get("k_z", 1.0), robot.limits, self.p.speed)
+        self.set("command", cmd)
+        now = self.get("time", 0.0)
+        if front <= motion.corridor.stop_distance + 0.02:
+            self._blocked_since = now if self._blocked_since is None else self._blocked_since
+            if now - self._blocked_since >= self.p.blocked_timeout:
+                self.feedback_message = "blocked ahead"
+                return Status.FAILURE
+        else:
+            self._blocked_since = None
+        self.feedback_message = f"front {front:.2f} m"
+        return Status.RUNNING
+
+
+@register
+class TakeTurn(_MotionSkill):
+    """Turn into an opening of the junction ahead along a path in an ad-hoc frame.
+
+    The frame is placed at the odometry pose when the turn starts, rotated by the compass's
+    misalignment so it is aligned with the corridor; the path comes from the junction's corner
+    dimensions. FAILURE when the junction has no such opening or the turn makes no progress.
+    """
+
+    TYPE = "take_turn"
+    READS = _MotionSkill.READS + (keys.CHOSEN_OPENING,)
+    PARAMS = (
+        Param("opening", str, "chosen", "left, right, front, or chosen (read chosen_opening)",
+              choices=("left", "right", "front", "chosen")),
+        Param("stall_timeout", float, 4.0, "seconds without progress before giving up",
+              minimum=0.0),
+    )
+
+    def initialise(self) -> None:
+        self._tracker: TurnTracker | None = None
+        self._error = ""
+        perception, odom = self.get("perception"), self.get("odometry")
+        robot, motion = self.robot, self.motion
+        name = self.p.opening
+        opening = self.get("chosen_opening") if name == "chosen" else Opening(name)
+        if perception is None or odom is None or robot is None or motion is None or opening is None:
+            self._error = "nothing to turn into (no perception, odometry or chosen opening)"
+            return
+        opening = Opening(opening)
+        j = perception.junction
+        corner = j.corner(opening)
+        if opening is Opening.FRONT:
+            side, ahead, lateral = 0, j.distance_m + (corner.width / 2 if corner else 0.3), 0.0
+        elif corner is None:
+            self._error = f"the junction has no {opening.value} opening"
+            return
+        else:
+            side = 1 if opening is Opening.LEFT else -1
+            ahead, lateral = (corner.entry_near + corner.entry_far) / 2, corner.lateral
+        e_z = perception.misalignment_rad or 0.0
+        frame = LocalFrame((odom.x, odom.y, wrap_angle(odom.a + e_z)))
+        path = turn_path(ahead, side, lateral, motion.turn)
+        self._tracker = TurnTracker(path, frame, motion.turn, robot.gains.get("k_turn", 1.0),
+                                    robot.gains.get("k_z", 1.0))
+        self._best = (0, self.get("time", 0.0))
+        self.feedback_message = f"turning {opening.value}: {path.length:.2f} m"
+
+    def update(self) -> Status:
+        if self._tracker is None:
+            self.set("command", STOP)
+            self.feedback_message = self._error
+            return Status.FAILURE
+        odom = self.get("odometry")
+        cmd, done = self._tracker.command((odom.x, odom.y, odom.a), self.robot.limits)
+        self.set("command", cmd)
+        if done:
+            return Status.SUCCESS
+        now = self.get("time", 0.0)
+        if self._tracker.progress > self._best[0]:
+            self._best = (self._tracker.progress, now)
+        elif now - self._best[1] > self.p.stall_timeout:
+            self.set("command", STOP)
+            self.feedback_message = "no progress along the turn"
+            return Status.FAILURE
+        return Status.RUNNING
+
+
+@register
+class TurnAround(_MotionSkill):
+    """Rotate on the spot by 180 degrees (on odometry), aligned to the world by the compass."""
+
+    TYPE = "turn_around"
+    PARAMS = (Param("angle", float, 180.0, "rotation [deg], positive counter-clockwise"),)
+
+    def initialise(self) -> None:
+        odom, perception = self.get("odometry"), self.get("perception")
+        self._target = None
+        if odom is not None:
+            e_z = perception.misalignment_rad if perception and perception.misalignment_rad else 0.0
+            self._target = wrap_angle(odom.a + e_z + math.radians(self.p.angle))
+
+    def update(self) -> Status:
+        odom, robot, motion = self.get("odometry"), self.robot, self.motion
+        if self._target is None or robot is None or motion is None:
+            self.set("command", STOP)
+            return Status.FAILURE
+        err = wrap_angle(self._target - odom.a)
+        if abs(err) < motion.turn_around.tolerance:
+            self.set("command", STOP)
+            return Status.SUCCESS
+        k = robot.gains.get("k_z", 1.0)
+        omega = max(-robot.limits.omega_max, min(robot.limits.omega_max, k * err))
+        if abs(omega) < 0.3:  # keep a minimum rate so it ends in bounded time
+            omega = math.copysign(0.3, err)
+        self.set("command", BaseReference(0.0, 0.0, omega))
+        self.feedback_message = f"{math.degrees(err):.0f} deg to go"
+        return Status.RUNNING
+
+
+@register
+class Stop(_MotionSkill):
+    """Command zero and wait until odometry shows the base standing still."""
+
+    TYPE = "stop"
+    PARAMS = (Param("still_speed", float, 0.005, "speed counted as standing still [m/s]",
+                    minimum=0.0),)
+
+    def initialise(self) -> None:
+        self._last = None
+
+    def update(self) -> Status:
+        self.set("command", STOP)
+        odom = self.get("odometry")
+        if odom is None:
+            return Status.RUNNING
+        last, self._last = self._last, odom
+        if last is None or odom.stamp <= last.stamp:
+            return Status.RUNNING
+        dt = odom.stamp - last.stamp
+        speed = math.hypot(odom.x - last.x, odom.y - last.y) / dt
+        turn = abs(wrap_angle(odom.a - last.a)) / dt
+        if speed <= self.p.still_speed and turn <= self.p.still_speed * 5:
+            return Status.SUCCESS
+        return Status.RUNNING
+
+
+@register
+class LeaveExit(_MotionSkill):
+    """Drive straight on out of the maze (the run ends when the robot is inside the exit)."""
+
+    TYPE = "leave_exit"
+    PARAMS = (Param("speed", float, 0.5, "speed [m/s]", minimum=0.0),)
+
+    def update(self) -> Status:
+        perception = self.get("perception")
+        e_z = perception.misalignment_rad if perception and perception.misalignment_rad else 0.0
+        k = self.robot.gains.get("k_z", 1.0) if self.robot else 1.0
+        self.set("command", BaseReference(self.p.speed, 0.0, k * e_z))
+        return Status.RUNNING
+
+
+@register
+class SafetyGuard(Leaf):
+    """Scale the skill's command so the footprint's predicted sweep never touches a wall.
+
+    Always RUNNING: it sits beside the task in a parallel and runs every tick, whatever the
+    skills ask. Writes what the supervisor sends.
+    """
+
+    TYPE = "safety_guard"
+    READS = (keys.COMMAND, keys.SCAN, keys.ROBOT_CONFIG, keys.MOTION_CONFIG)
+    WRITES = (keys.COMMAND_SAFE,)
+
+    def update(self) -> Status:
+        cmd, scan = self.get("command", STOP), self.get("scan")
+        robot, motion = self.get("robot_config"), self.get("motion_config")
+        if scan is None or robot is None or motion is None:
+            self.set("command_safe", STOP)
+            return Status.RUNNING
+        safe, k = safe_reference(cmd, _points(scan), robot.footprint, motion.safety)
+        self.set("command_safe", safe)
+        self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.set("command_safe", STOP)

@@ -1,0 +1,228 @@
+"""The run harness: one attempt of a tree in a simulated world, scored as the course would.
+
+It wires the simulator (through :class:`~mazebt.simulator.SimRobot`, the robot protocol) to the
+supervisor, records ground truth for the pictures and the score, and writes the run's files. The
+robot software never sees what the harness sees.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import py_trees
+
+from mazebt.bt import display
+from mazebt.bt.loader import build, load_tree
+from mazebt.motion.config import load_motion_config
+from mazebt.robot.config import RobotConfig, load_robot_config
+from mazebt.simulator import SimRobot, Simulator, load_sim_config, load_world, resolve_world
+from mazebt.simulator.config import SimConfig
+from mazebt.supervisor import Supervisor, SupervisorLog
+from mazebt.vision import load_vision_config, perceive
+
+TREES_DIR = Path(__file__).resolve().parent / "data" / "trees"
+DEFAULT_TREE = "maze"
+
+
+def resolve_tree(name_or_path: str | None) -> Path:
+    """A tree file's path from a path or a shipped tree's name (``trees/NAME.yaml``)."""
+    from mazebt.errors import Problem, UserError, closest
+
+    name = name_or_path or DEFAULT_TREE
+    p = Path(name)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        if not p.exists():
+            raise UserError(Problem(str(p), "", "no such tree file"))
+        return p
+    cand = TREES_DIR / f"{name}.yaml"
+    if cand.exists():
+        return cand
+    shipped = sorted(q.stem for q in TREES_DIR.glob("*.yaml"))
+    raise UserError(Problem(name, "", "neither a file nor a shipped tree" + closest(name, shipped)
+                            + f"; shipped: {', '.join(shipped)}"))
+
+
+@dataclass
+class RunResult:
+    summary: dict
+    trajectory: np.ndarray            # (N, 4): t, x, y, theta (ground truth, per tick)
+    odometry: np.ndarray              # (N, 3)
+    log: SupervisorLog
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def run(
+    world: str | Path | None = None,
+    tree: str | Path | None = None,
+    seed: int = 0,
+    out: str | Path | None = None,
+    robot_config: RobotConfig | None = None,
+    sim_config: SimConfig | None = None,
+    progress: Callable[[str], None] | None = None,
+    pictures: bool = True,
+    snapshots: bool = True,
+) -> RunResult:
+    """Run one attempt and (when ``out`` is given) write its files.
+
+    Args:
+        world: a world file or shipped world name (default: the 2015 maze).
+        tree: a tree file or shipped tree name (default: ``maze``).
+        seed: seeds the simulator's noise.
+        out: folder for summary.json, pictures, tree dumps and logs (None: write nothing).
+        robot_config, sim_config: configurations (default: the packaged ones).
+        progress: called with a one-line status now and then (simulated time, active behaviour).
+        pictures: draw the trajectory picture and render the tree.
+        snapshots: keep a tree snapshot at each change of the active behaviour.
+
+    Returns:
+        The summary, trajectory and the supervisor's log.
+
+    Raises:
+        UserError: a bad world or tree file.
+    """
+    robot_config = robot_config or load_robot_config()
+    sim_config = sim_config or load_sim_config()
+    world_path = resolve_world(str(world) if world else None)
+    tree_path = resolve_tree(str(tree) if tree else None)
+    w = load_world(world_path, robot_config.footprint)
+    spec = load_tree(tree_path)
+    sim = Simulator(w, robot_config, sim_config, seed)
+    robot = SimRobot(sim)
+    py_trees.blackboard.Blackboard.clear()
+    root = build(spec, clock=robot.now)
+    vision_config = load_vision_config()
+    supervisor = Supervisor(robot, root, lambda scan: perceive(scan, vision_config),
+                            robot_config, load_motion_config(), snapshot=snapshots)
+    traj: list[tuple[float, float, float, float]] = []
+    odo: list[tuple[float, float, float]] = []
+    last_report = [-1e9]
+    wall_start = time.perf_counter()
+
+    def on_tick(record) -> None:
+        traj.append((sim.time, *sim.pose))
+        odo.append(sim.odom)
+        if progress is not None and sim.time - last_report[0] >= 5.0:
+            last_report[0] = sim.time
+            progress(f"t={sim.time:6.1f} s  {record.active.split('/')[-1] or '-':<22} "
+                     f"distance {sim.distance:5.1f} m")
+
+    error = None
+    try:
+        log = supervisor.run(on_tick=on_tick)
+    except Exception as exc:  # a bug in robot software: the attempt ends as "error"
+        error = "".join(traceback.format_exception(exc))
+        log = supervisor.log
+    wall = time.perf_counter() - wall_start
+    outcome = "error" if error else (sim.outcome or "timeout")
+    summary = _summary(w, world_path, tree_path, seed, sim, log, outcome, wall, robot_config,
+                       sim_config)
+    if error:
+        summary["error"] = error.strip().splitlines()[-1]
+    result = RunResult(summary, np.array(traj).reshape(-1, 4), np.array(odo).reshape(-1, 3), log)
+    if out is not None:
+        result.files = write_run(result, w, root, Path(out), error, pictures)
+    return result
+
+
+def _summary(world, world_path, tree_path, seed, sim, log, outcome, wall, robot_config,
+             sim_config) -> dict:
+    from mazebt.simulator.oracle import oracle
+
+    o = oracle(world, robot_config, sim_config)
+    oracle_time = o.time_s if o.length_m is not None else None
+    ms = log.tick_ms()
+    return {
+        "world": world.name,
+        "world_file": str(world_path),
+        "tree": str(tree_path),
+        "seed": seed,
+        "outcome": outcome,
+        "success": outcome == "exit",
+        "time_s": round(sim.time, 3),
+        "oracle_time_s": None if oracle_time is None else round(oracle_time, 3),
+        "time_ratio": None if oracle_time in (None, 0) or outcome != "exit"
+        else round(sim.time / oracle_time, 3),
+        "distance_m": round(sim.distance, 3),
+        "oracle_length_m": None if o.length_m is None else round(o.length_m, 3),
+        "collisions": sim.collisions,
+        "min_clearance_m": round(sim.min_clearance, 4) if math.isfinite(sim.min_clearance) else None,
+        "door_requests": sim.door_requests,
+        "ticks": len(log.ticks),
+        "tick_ms_mean": round(float(ms.mean()), 4),
+        "tick_ms_p99": round(float(np.percentile(ms, 99)), 4),
+        "wall_time_s": round(wall, 3),
+        "realtime_factor": round(sim.time / wall, 1) if wall > 0 else None,
+    }
+
+
+def write_run(result: RunResult, world, root, out: Path, error: str | None, pictures: bool
+              ) -> dict[str, Path]:
+    """Write summary.json, trajectory.png, the tree dumps, ticks.log and snapshots.txt."""
+    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    files["summary"] = out / "summary.json"
+    files["summary"].write_text(json.dumps(result.summary, indent=2) + "\n")
+    with open(out / "ticks.log", "w") as f:
+        f.write("# tick time_s node old -> new\n")
+        for c in result.log.changes:
+            f.write(f"{c.tick:5d} {c.time:8.2f} {c.node}: {c.old} -> {c.new}\n")
+    files["ticks"] = out / "ticks.log"
+    with open(out / "snapshots.txt", "w") as f:
+        for tick, t, active, text in result.log.snapshots:
+            f.write(f"=== tick {tick}  t={t:.2f} s  active: {active or '-'}\n{text}\n")
+    files["snapshots"] = out / "snapshots.txt"
+    if error:
+        (out / "error.txt").write_text(error)
+        files["error"] = out / "error.txt"
+    np.savetxt(out / "trajectory.csv", np.column_stack((result.trajectory, result.odometry))
+               if len(result.trajectory) else np.zeros((0, 7)), delimiter=",",
+               header="t,x,y,theta,odom_x,odom_y,odom_a", comments="", fmt="%.4f")
+    files["trajectory_csv"] = out / "trajectory.csv"
+    if pictures:
+        files.update({f"tree_{k}": v for k, v in
+                      display.write_dumps(root, out, stem="tree", title=world.name).items()})
+        files["picture"] = draw_run(result, world, out / "trajectory.png")
+    return files
+
+
+def draw_run(result: RunResult, world, path: Path) -> Path:
+    """The trajectory over the true walls, coloured by time, with the outcome in the title."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mazebt.simulator.render import draw_world
+
+    x0, y0, x1, y1 = world.bounds()
+    w, h = max(x1 - x0, 1.0), max(y1 - y0, 1.0)
+    scale = min(9.0 / w, 7.5 / h, 1.6)
+    fig, ax = plt.subplots(figsize=(max(4.5, w * scale) + 1.8, max(3.0, h * scale) + 0.8))
+    try:
+        draw_world(ax, world)
+        tr = result.trajectory
+        if len(tr):
+            sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=4, cmap="viridis", zorder=5)
+            fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.7)
+        s = result.summary
+        ratio = f", {s['time_ratio']:.2f} x oracle" if s.get("time_ratio") else ""
+        ax.set_title(f"{s['world']}: {s['outcome']} in {s['time_s']:.1f} s{ratio}, "
+                     f"{s['distance_m']:.1f} m, min clearance {s['min_clearance_m']} m",
+                     fontsize=9)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def print_progress(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)

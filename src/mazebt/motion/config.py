@@ -1,0 +1,78 @@
+"""Motion-skill parameters from ``motion.yaml`` (documented defaults beside this module)."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, fields
+from importlib import resources
+from pathlib import Path
+
+from mazebt import yamlsource
+from mazebt.validate import Checker
+
+DEFAULT_PATH = Path(str(resources.files("mazebt.motion") / "motion.yaml"))
+
+
+@dataclass(frozen=True)
+class CorridorParams:
+    speed: float
+    slow_distance: float
+    stop_distance: float
+    max_misalignment: float
+
+
+@dataclass(frozen=True)
+class TurnParams:
+    speed: float
+    depth: float
+    min_radius: float
+    done_tolerance: float
+
+
+@dataclass(frozen=True)
+class TurnAroundParams:
+    tolerance: float
+
+
+@dataclass(frozen=True)
+class SafetyParams:
+    margin: float
+    horizon: float
+    steps: float
+
+
+@dataclass(frozen=True)
+class MotionConfig:
+    corridor: CorridorParams
+    turn: TurnParams
+    turn_around: TurnAroundParams
+    safety: SafetyParams
+
+
+_SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": TurnAroundParams,
+             "safety": SafetyParams}
+
+
+def load_motion_config(path: str | Path | None = None) -> MotionConfig:
+    """Load and validate motion parameters (the packaged defaults when ``path`` is None)."""
+    return _load(Path(path)) if path is not None else _default()
+
+
+@functools.lru_cache(maxsize=1)
+def _default() -> MotionConfig:
+    return _load(DEFAULT_PATH)
+
+
+def _load(path: Path) -> MotionConfig:
+    data, source = yamlsource.load(path)
+    c = Checker(source)
+    top = c.mapping((), data, required=list(_SECTIONS))
+    c.raise_if_any()
+    parts = {}
+    for sec, cls in _SECTIONS.items():
+        names = [f.name for f in fields(cls)]
+        raw = c.mapping((sec,), top[sec], required=names) or {}
+        vals = {k: c.number((sec, k), v, positive=True) for k, v in raw.items() if k in names}
+        parts[sec] = cls(**vals) if None not in vals.values() and len(vals) == len(names) else None
+    c.raise_if_any()
+    return MotionConfig(**parts)

@@ -1,0 +1,22 @@
+# Motion-skill parameters (the gains that differ between simulator and a real base are in the
+# robot configuration's `gains`; these are properties of the skills themselves).
+
+corridor:
+  speed: 0.5              # cruising speed along a corridor [m/s]
+  slow_distance: 0.8      # start slowing when a wall ahead is closer than this [m]
+  stop_distance: 0.35     # distance ahead at which the forward speed reaches zero [m]
+  max_misalignment: 0.35  # above this |e_z| [rad] drive slowly and mostly rotate
+
+turn:
+  speed: 0.45             # path speed through a turn [m/s]
+  depth: 0.45             # how far past the side corridor's mouth the turn ends [m]
+  min_radius: 0.15        # smallest arc radius [m]
+  done_tolerance: 0.05    # position error that counts as arrived [m]
+
+turn_around:
+  tolerance: 0.05         # heading error that counts as done [rad]
+
+safety:
+  margin: 0.06            # clearance the footprint must keep from every laser point [m]
+  horizon: 0.6            # look-ahead of the predicted sweep [s]
+  steps: 6                # poses checked along the sweep

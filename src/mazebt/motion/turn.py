@@ -1,0 +1,143 @@
+"""Taking a turn through an ad-hoc frame, as in the seed.
+
+At the turn's start a local frame is placed at the (compass-aligned) odometry pose; the turn is a
+path in that frame built from the junction's corner dimensions: straight ahead to the side
+corridor's centre line less the arc radius ``R``, a quarter arc of radius ``R``, and straight into
+the side corridor::
+
+    P(s) = (s, 0)                                    0 <= s < s1         s1 = c - R
+    P(s) = (c - R + R sin phi, sigma R (1 - cos phi))  phi = (s - s1)/R   s1 <= s < s2 = s1 + pi R/2
+    P(s) = (c, sigma (R + s - s2))                   s2 <= s <= S
+
+with ``c`` the distance ahead to the side corridor's centre and ``sigma`` +1 for left, -1 for
+right. Tracking uses a feedforward along the path tangent (speed ``v``) and feedback on the x and y
+error, rotated into the robot frame (the seed's law); the holonomic base turns its heading toward
+the tangent while it translates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mazebt.motion.config import TurnParams
+from mazebt.robot.config import Limits
+from mazebt.robot.messages import BaseReference
+from mazebt.world_model.frames import LocalFrame, Pose
+from mazebt.world_model.motion_model import wrap_angle
+
+
+@dataclass(frozen=True)
+class TurnPath:
+    """A path sampled every ``step`` metres: points (N, 2) and tangent headings (N,)."""
+
+    points: np.ndarray
+    headings: np.ndarray
+    step: float
+
+    @property
+    def length(self) -> float:
+        return self.step * (len(self.points) - 1)
+
+
+def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step: float = 0.01) -> TurnPath:
+    """The path of a turn in the turn's local frame.
+
+    Args:
+        ahead: distance ahead to the centre line of the target corridor [m] (c).
+        side: +1 turn left, -1 turn right, 0 straight on.
+        lateral: distance sideways to the side corridor's mouth [m].
+        params: turn parameters (depth past the mouth, minimum radius).
+        step: sampling distance [m].
+
+    Returns:
+        The sampled path.
+    """
+    ahead = max(0.0, ahead)
+    if side == 0:
+        n = max(2, int(math.ceil((ahead + params.depth) / step)) + 1)
+        s = np.linspace(0.0, (n - 1) * step, n)
+        return TurnPath(np.column_stack((s, np.zeros(n))), np.zeros(n), step)
+    end_y = max(lateral, 0.0) + params.depth
+    radius = min(ahead, end_y)
+    if radius < params.min_radius:
+        radius = 0.0  # too tight for an arc: go to the centre line, rotate on the spot, go in
+    s1 = ahead - radius
+    s2 = s1 + 0.5 * math.pi * radius
+    total = s2 + (end_y - radius)
+    s = np.arange(0.0, total + step / 2, step)
+    x = np.empty_like(s)
+    y = np.empty_like(s)
+    h = np.empty_like(s)
+    a = s < s1
+    x[a], y[a], h[a] = s[a], 0.0, 0.0
+    b = (s >= s1) & (s < s2)
+    if radius > 0:
+        phi = (s[b] - s1) / radius
+        x[b] = s1 + radius * np.sin(phi)
+        y[b] = side * radius * (1.0 - np.cos(phi))
+        h[b] = side * phi
+    c = s >= s2
+    x[c], y[c], h[c] = ahead, side * (radius + s[c] - s2), side * 0.5 * math.pi
+    return TurnPath(np.column_stack((x, y)), h, step)
+
+
+@dataclass
+class TurnTracker:
+    """Follows a :class:`TurnPath` on odometry mapped into the turn's local frame.
+
+    Args:
+        path: the path in the local frame.
+        frame: the local frame, placed at the start.
+        params: turn parameters.
+        k_turn: feedback gain on the position error [1/s].
+        k_z: heading gain [1/s].
+    """
+
+    path: TurnPath
+    frame: LocalFrame
+    params: TurnParams
+    k_turn: float
+    k_z: float
+    progress: int = 0
+
+    def command(self, odometry_pose: Pose, limits: Limits) -> tuple[BaseReference, bool]:
+        """The reference for this tick and whether the turn is done.
+
+        The progress index only moves forward (nearest path point within a window ahead), so a
+        path that passes close to itself cannot make the tracker jump.
+        """
+        x, y, a = self.frame.to_local(odometry_pose)
+        pts = self.path.points
+        window = pts[self.progress: self.progress + 60]
+        d2 = (window[:, 0] - x) ** 2 + (window[:, 1] - y) ** 2
+        self.progress += int(np.argmin(d2))
+        last = len(pts) - 1
+        end_err = math.hypot(pts[-1, 0] - x, pts[-1, 1] - y)
+        heading_err = wrap_angle(self.path.headings[-1] - a)
+        if self.progress >= last - 1 and end_err < self.params.done_tolerance \
+                and abs(heading_err) < 0.1:
+            return BaseReference(), True
+        look = min(last, self.progress + max(1, int(0.08 / self.path.step)))
+        tx, ty = pts[look]
+        th = self.path.headings[look]
+        # Feedforward along the tangent, slowing to a stop at the end of the path.
+        remaining = (last - self.progress) * self.path.step
+        v = min(self.params.speed, max(0.05, 1.5 * remaining))
+        fx, fy = v * math.cos(th), v * math.sin(th)
+        if self.progress >= last - 1:
+            fx = fy = 0.0
+        # Feedback on the x and y error toward the look-ahead point, in the local frame.
+        ex, ey = tx - x, ty - y
+        wx, wy = fx + self.k_turn * ex, fy + self.k_turn * ey
+        # Into the robot frame: rotate by -a.
+        c, s = math.cos(a), math.sin(a)
+        vx, vy = c * wx + s * wy, -s * wx + c * wy
+        omega = self.k_z * wrap_angle(th - a)
+        speed = math.hypot(vx, vy)
+        if speed > limits.v_max:
+            vx, vy = vx * limits.v_max / speed, vy * limits.v_max / speed
+        omega = max(-limits.omega_max, min(limits.omega_max, omega))
+        return BaseReference(vx, vy, omega), False

@@ -1,0 +1,50 @@
+"""Door leaves: request once, wait with a timeout on the robot's clock."""
+
+from py_trees.common import Status
+
+from leafkit import Board, perception, tick
+from mazebt.bt.leaves.doors import RequestDoor, WaitDoorOpen
+from mazebt.robot.messages import STOP, BaseReference
+from mazebt.vision.perception import JunctionKind
+
+
+def test_request_door_asks_and_stands_still():
+    b = Board()
+    b.put(command=BaseReference(0.2, 0, 0))
+    assert tick(RequestDoor()) == Status.SUCCESS
+    assert b.door_request is True
+    assert b.command == STOP
+
+
+def test_wait_door_open_succeeds_when_the_way_opens():
+    b = Board()
+    b.put(perception=perception(JunctionKind.DEAD_END, distance=0.4, door=True))
+    leaf = WaitDoorOpen(timeout=5.0)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=2.0, perception=perception(JunctionKind.CORRIDOR))
+    assert tick(leaf) == Status.SUCCESS
+
+
+def test_wait_door_open_times_out_on_the_robot_clock():
+    b = Board()
+    b.put(perception=perception(JunctionKind.DEAD_END, distance=0.4, door=True))
+    leaf = WaitDoorOpen(timeout=5.0)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=4.9)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=5.1)
+    assert tick(leaf) == Status.FAILURE
+    assert b.command == STOP
+
+
+def test_wait_door_open_restarts_its_clock_when_reentered():
+    b = Board()
+    b.put(perception=perception(JunctionKind.DEAD_END, door=True))
+    leaf = WaitDoorOpen(timeout=5.0)
+    tick(leaf)
+    b.put(time=4.0)
+    leaf.stop(Status.INVALID)  # preempted
+    assert b.command == STOP
+    tick(leaf)
+    b.put(time=8.0)
+    assert tick(leaf) == Status.RUNNING

@@ -1,0 +1,163 @@
+"""Motion-skill leaves on a blackboard fixture: RUNNING, SUCCESS, FAILURE and preemption."""
+
+import math
+
+from py_trees.common import Status
+
+from leafkit import Board, corner, perception, scan_corridor, tick
+from mazebt.bt.leaves.choice import ChooseOpening
+from mazebt.bt.leaves.motion import (
+    FollowCorridor, LeaveExit, SafetyGuard, Stop, TakeTurn, TurnAround,
+)
+from mazebt.robot.messages import STOP, BaseReference, Odometry
+from mazebt.vision.perception import JunctionKind, Opening
+
+
+def test_follow_corridor_runs_centred_and_aligned():
+    b = Board()
+    b.put(perception=perception(e_z=0.1, e_y=0.05))
+    leaf = FollowCorridor()
+    assert tick(leaf) == Status.RUNNING
+    cmd = b.command
+    assert cmd.vx > 0.3
+    assert cmd.vy > 0 and cmd.omega > 0  # steer toward the centre and the world axis
+
+
+def test_follow_corridor_slows_before_a_wall_and_fails_when_blocked():
+    b = Board()
+    b.put(scan=scan_corridor(1.0, front=0.6))
+    leaf = FollowCorridor(blocked_timeout=1.0)
+    assert tick(leaf) == Status.RUNNING
+    assert 0 < b.command.vx < 0.5
+    b.put(scan=scan_corridor(1.0, front=0.3))
+    assert tick(leaf) == Status.RUNNING
+    assert b.command.vx == 0.0
+    b.put(time=1.5)
+    assert tick(leaf) == Status.FAILURE
+
+
+def test_follow_corridor_succeeds_at_a_decision_point_when_asked():
+    b = Board()
+    b.put(perception=perception(JunctionKind.JUNCTION, ["left"], distance=0.4))
+    assert tick(FollowCorridor(until_decision=True)) == Status.SUCCESS
+    assert tick(FollowCorridor()) == Status.RUNNING
+
+
+def test_preempted_skill_leaves_a_stop_behind():
+    b = Board()
+    leaf = FollowCorridor()
+    tick(leaf)
+    assert b.command != STOP
+    leaf.stop(Status.INVALID)
+    assert b.command == STOP
+
+
+def _drive(b, leaf, ticks, dt=0.1):
+    """Integrate the leaf's commands as a perfect base would, feeding odometry back."""
+    x = y = a = 0.0
+    for i in range(ticks):
+        status = tick(leaf)
+        if status != Status.RUNNING:
+            return status, (x, y, a)
+        c = b.command
+        x += dt * (c.vx * math.cos(a) - c.vy * math.sin(a))
+        y += dt * (c.vx * math.sin(a) + c.vy * math.cos(a))
+        a += dt * c.omega
+        b.put(odometry=Odometry(x, y, a, (i + 1) * dt), time=(i + 1) * dt)
+    return leaf.status, (x, y, a)
+
+
+def test_take_turn_left_ends_in_the_side_corridor_facing_it():
+    b = Board()
+    b.put(perception=perception(JunctionKind.JUNCTION, ["left", "front"], distance=0.8,
+                                corners=[(Opening.LEFT, corner(0.8, 1.6, 0.5))]),
+          chosen_opening=Opening.LEFT)
+    status, (x, y, a) = _drive(b, TakeTurn(), 200)
+    assert status == Status.SUCCESS
+    assert abs(x - 1.2) < 0.08 and y > 0.8
+    assert abs(a - math.pi / 2) < 0.12
+
+
+def test_take_turn_right_by_parameter():
+    b = Board()
+    b.put(perception=perception(JunctionKind.JUNCTION, ["right"], distance=0.5,
+                                corners=[(Opening.RIGHT, corner(0.5, 1.3, 0.5))]))
+    status, (x, y, a) = _drive(b, TakeTurn(opening="right"), 200)
+    assert status == Status.SUCCESS
+    assert abs(x - 0.9) < 0.08 and y < -0.8 and abs(a + math.pi / 2) < 0.12
+
+
+def test_take_turn_fails_without_that_opening():
+    b = Board()
+    b.put(perception=perception(JunctionKind.JUNCTION, ["left"], distance=0.5,
+                                corners=[(Opening.LEFT, corner())]))
+    assert tick(TakeTurn(opening="right")) == Status.FAILURE
+    assert b.command == STOP
+
+
+def test_take_turn_fails_when_it_makes_no_progress():
+    b = Board()
+    b.put(perception=perception(JunctionKind.JUNCTION, ["left"], distance=0.5,
+                                corners=[(Opening.LEFT, corner())]))
+    leaf = TakeTurn(opening="left", stall_timeout=1.0)
+    assert tick(leaf) == Status.RUNNING
+    for t in (0.5, 1.0, 1.6):  # odometry never moves: a blocked base
+        b.put(time=t)
+        status = tick(leaf)
+    assert status == Status.FAILURE
+
+
+def test_turn_around_rotates_half_a_turn():
+    b = Board()
+    status, (_, _, a) = _drive(b, TurnAround(), 100)
+    assert status == Status.SUCCESS
+    assert abs(abs(a) - math.pi) < 0.06
+
+
+def test_stop_waits_for_standstill():
+    b = Board()
+    leaf = Stop()
+    b.put(odometry=Odometry(0, 0, 0, 0.0))
+    assert tick(leaf) == Status.RUNNING
+    assert b.command == STOP
+    b.put(odometry=Odometry(0.03, 0, 0, 0.1))  # still rolling
+    assert tick(leaf) == Status.RUNNING
+    b.put(odometry=Odometry(0.03, 0, 0, 0.2))
+    assert tick(leaf) == Status.SUCCESS
+
+
+def test_leave_exit_keeps_driving():
+    b = Board()
+    b.put(perception=perception(JunctionKind.EXIT))
+    assert tick(LeaveExit(), 3) == Status.RUNNING
+    assert b.command.vx == 0.5
+
+
+def test_safety_guard_scales_a_command_toward_a_wall():
+    b = Board()
+    b.put(scan=scan_corridor(1.0, front=0.3), command=BaseReference(0.5, 0.0, 0.0))
+    guard = SafetyGuard()
+    assert tick(guard) == Status.RUNNING
+    # 0.14 m free in front of the grown box: the 0.6 s sweep allows at most 0.14 / 0.6 m/s.
+    assert 0.15 < b.command_safe.vx <= 0.14 / 0.6 + 1e-3
+    b.put(scan=scan_corridor(1.0, front=0.165))
+    tick(guard)
+    assert b.command_safe.vx < 0.02
+    b.put(scan=scan_corridor(1.0), command=BaseReference(0.5, 0.0, 0.0))
+    tick(guard)
+    assert b.command_safe == BaseReference(0.5, 0.0, 0.0)
+    # Sideways in a 0.6 m corridor: the wall is 0.04 m beyond the grown box.
+    b.put(scan=scan_corridor(0.6), command=BaseReference(0.0, 0.5, 0.0))
+    tick(guard)
+    assert b.command_safe.vy <= 0.04 / 0.6 + 1e-3
+    guard.stop(Status.INVALID)
+    assert b.command_safe == STOP
+
+
+def test_choose_opening_follows_preference():
+    b = Board()
+    b.put(perception=perception(JunctionKind.JUNCTION, ["left", "right"], distance=0.3))
+    assert tick(ChooseOpening(preference=["right", "left"])) == Status.SUCCESS
+    assert b.chosen_opening is Opening.RIGHT
+    b.put(perception=perception(JunctionKind.JUNCTION, ["front"], distance=0.3))
+    assert tick(ChooseOpening(preference=["right", "left"])) == Status.FAILURE
