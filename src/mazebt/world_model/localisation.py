@@ -86,6 +86,9 @@ class MeasurementConfig:
     sigma_scale: float
     min_length_m: float
     update_gate_chi2: float
+    relock_after_ticks: float
+    relock_sigma_xy: float
+    relock_sigma_theta: float
 
 
 @dataclass(frozen=True)
@@ -102,7 +105,7 @@ class LocalisationConfig:
 
 _SECTIONS = {"initial": InitialConfig, "process_noise": ProcessNoise, "odometry": OdometryGuard,
              "measurement": MeasurementConfig, "map": MapConfig}
-_POSITIVE = {"max_step_m", "max_step_rad", "sigma_scale", "gate_chi2", "update_gate_chi2",
+_POSITIVE = {"relock_after_ticks", "relock_sigma_xy", "relock_sigma_theta", "max_step_m", "max_step_rad", "sigma_scale", "gate_chi2", "update_gate_chi2",
              "max_angle_rad", "max_offset_m", "min_sigma_alpha", "min_sigma_p", "min_sigma_r"}
 
 
@@ -303,6 +306,7 @@ class Localiser:
         self.learn_map = self.config.learn_map if learn_map is None else learn_map
         self._last_odom: tuple[float, float, float] | None = None
         self._skipped = False
+        self._lost = 0
 
     # ---- reading -----------------------------------------------------------------------------
     @property
@@ -425,7 +429,7 @@ class Localiser:
         nu = residual(z, h_line(ekf.x, wall.alpha, wall.r, flip))
         s = hj @ ekf.P @ hj.T + r_eff
         try:
-            d2 = float(nu.T @ np.linalg.solve(s, nu))
+            d2 = float((nu.T @ np.linalg.solve(s, nu)).item())
         except np.linalg.LinAlgError:
             return False
         if not math.isfinite(d2) or d2 > self.config.measurement.update_gate_chi2:
@@ -441,7 +445,11 @@ class Localiser:
 
         Associations are made at the prior (so the order of landmarks does not matter), each
         associated landmark then updates the filter in turn; afterwards the map is refined and
-        extended from the posterior.
+        extended from the posterior. A landmark that matches no wall but lies near one (in angle,
+        offset and extent) is doubtful and only rejected: founding a wall from it would put a
+        slightly rotated duplicate in the map, which then competes with the original. When every
+        landmark has been doubtful for ``relock_after_ticks`` ticks the estimate has left the
+        gates: the covariance is inflated so they open again.
 
         Args:
             landmarks: walls seen in the current scan (robot frame).
@@ -449,42 +457,46 @@ class Localiser:
         Returns:
             The estimate after the update.
         """
+        mc = self.config.measurement
         ok = [w for w in landmarks if self._usable(w)]
         rejected = len(landmarks) - len(ok)
         x0, p0 = self._ekf.x.copy(), self._ekf.P.copy()
-        pairs: list[tuple[WallLine, int | None, np.ndarray]] = []
+        pairs: list[tuple[WallLine, int | None, bool, np.ndarray]] = []
         for w in ok:
             r_meas = self._measurement_cov(w)
             mo = observation_to_map(w.alpha, w.p, w.start, w.end, x0, p0, r_meas)
-            idx, _ = self.wall_map.associate(mo)
-            pairs.append((w, idx, r_meas))
+            idx, _, near = self.wall_map.associate(mo)
+            pairs.append((w, idx, near, r_meas))
         associated = 0
         used: list[bool] = []
-        for w, idx, r_meas in pairs:
+        for w, idx, _, r_meas in pairs:
             hit = idx is not None and self._correct(w, self.wall_map[idx], r_meas)
             associated += hit
             used.append(hit)
+        doubtful = sum(1 for (_, idx, near, _), hit in zip(pairs, used) if near and not hit)
         added = 0
-        if self.learn_map:
-            x1, p1 = self._ekf.x.copy(), self._ekf.P.copy()
-            for (w, idx, r_meas), hit in zip(pairs, used):
-                mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
-                if idx is not None:
-                    if hit:
-                        self.wall_map.merge(idx, mo)
-                    else:
-                        rejected += 1  # failed the update gate: an outlier, keep it off the map
-                    continue
-                idx2, _ = self.wall_map.associate(mo)  # the posterior may now match a wall
-                if idx2 is not None:
-                    self.wall_map.merge(idx2, mo)
-                elif mo.length >= self.config.map.min_new_length_m:
-                    self.wall_map.add(mo)
-                    added += 1
-                else:
-                    rejected += 1
-        else:
-            rejected += len(used) - sum(used)
+        x1, p1 = self._ekf.x.copy(), self._ekf.P.copy()
+        for (w, idx, near, r_meas), hit in zip(pairs, used):
+            if hit:
+                if self.learn_map:
+                    mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
+                    self.wall_map.merge(idx, mo)
+                continue
+            if near or not self.learn_map:
+                rejected += 1
+                continue
+            mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
+            if mo.length >= self.config.map.min_new_length_m:
+                self.wall_map.add(mo)
+                added += 1
+            else:
+                rejected += 1
+        # lost: only doubtful landmarks for a while -> open the gates again
+        self._lost = self._lost + 1 if associated == 0 and doubtful > 0 else 0
+        if self._lost >= mc.relock_after_ticks:
+            self._ekf.P = self._ekf.P + np.diag([mc.relock_sigma_xy ** 2, mc.relock_sigma_xy ** 2,
+                                                 mc.relock_sigma_theta ** 2])
+            self._lost = 0
         return Estimate(self.pose, self.covariance, associated, added, rejected, self._skipped)
 
     def step(self, odom: Odometry | None, landmarks: Sequence[WallLine] = ()) -> Estimate:

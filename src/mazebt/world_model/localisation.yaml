@@ -19,11 +19,14 @@ odometry:
   max_step_rad: 0.8        # same for the heading increment [rad]
 
 measurement:
-  min_sigma_alpha: 0.003   # floor on a landmark's angle sigma [rad] (the fit's own is optimistic)
-  min_sigma_p: 0.005       # floor on a landmark's distance sigma [m]
-  sigma_scale: 2.0         # landmark sigmas are multiplied by this (model mismatch, e.g. corners)
+  min_sigma_alpha: 0.0005  # floor on a landmark's angle sigma [rad]
+  min_sigma_p: 0.001       # floor on a landmark's distance sigma [m]
+  sigma_scale: 1.5         # landmark sigmas are multiplied by this (a fit's own is ~25 % optimistic)
   min_length_m: 0.2        # shorter observed extents are not used at all
   update_gate_chi2: 13.8   # innovation gate at update time (chi^2, 2 dof, 99.9 %)
+  relock_after_ticks: 5    # this many ticks with only doubtful landmarks: the estimate is lost...
+  relock_sigma_xy: 0.05    # ...and this much position uncertainty is added [m]
+  relock_sigma_theta: 0.02 # ...and heading uncertainty [rad]
 
 map:
   gate_chi2: 9.21          # association gate on the Mahalanobis d^2 (chi^2, 2 dof, 99 %)
@@ -31,6 +34,6 @@ map:
   max_offset_m: 0.25       # hard limit on the offset difference (a parallel wall 0.5 m away stays apart)
   max_gap_m: 0.3           # largest gap along a wall to an observation (less than a doorway)
   min_new_length_m: 0.3    # shortest observed extent that founds a new wall [m]
-  min_sigma_alpha: 0.002   # covariance floor of a mapped wall's angle [rad]
-  min_sigma_r: 0.004       # covariance floor of a mapped wall's offset [m]
+  min_sigma_alpha: 0.0001  # covariance floor of a mapped wall's angle [rad] (small: an old,
+  min_sigma_r: 0.0003      # often seen wall anchors the map; a large floor lets drift leak in) [m]
   learn: true              # add and refine walls (false: localise on a given map only)

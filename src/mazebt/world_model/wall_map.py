@@ -232,13 +232,16 @@ class WallMap:
         return self._arrays
 
     def distances(self, obs: MapObservation) -> tuple[np.ndarray, np.ndarray]:
-        """Squared Mahalanobis distance of ``obs`` to every wall, and which pass all gates.
+        """Squared Mahalanobis distance of ``obs`` to every wall, and which walls are near it.
+
+        A wall is *near* when it passes the hard gates (angle, offset) and the extent check; it
+        matches when it is near and also passes the Mahalanobis gate.
 
         Args:
             obs: an observation in the map frame.
 
         Returns:
-            ``(d2, ok)``: arrays over the walls (d2 is inf where a gate fails).
+            ``(d2, near)``: arrays over the walls; d2 is inf where a wall does not match.
         """
         n = len(self._walls)
         if n == 0:
@@ -261,25 +264,27 @@ class WallMap:
         sa, ca = np.sin(al), np.cos(al)
         s_obs = -np.outer(sa, obs.points[:, 0]) + np.outer(ca, obs.points[:, 1])  # (n, 2)
         gap = np.maximum(s_obs.min(axis=1) - s1, s0 - s_obs.max(axis=1))
-        ok = (np.isfinite(d2) & (det > 0) & (d2 <= cfg.gate_chi2)
-              & (np.abs(da) <= cfg.max_angle_rad) & (np.abs(dr) <= cfg.max_offset_m)
-              & (gap <= cfg.max_gap_m))
-        return np.where(ok, d2, np.inf), ok
+        near = ((np.abs(da) <= cfg.max_angle_rad) & (np.abs(dr) <= cfg.max_offset_m)
+                & (gap <= cfg.max_gap_m))
+        match = near & np.isfinite(d2) & (det > 0) & (d2 <= cfg.gate_chi2)
+        return np.where(match, d2, np.inf), near
 
-    def associate(self, obs: MapObservation) -> tuple[int | None, float]:
+    def associate(self, obs: MapObservation) -> tuple[int | None, float, bool]:
         """The nearest wall passing every gate.
 
         Args:
             obs: an observation in the map frame.
 
         Returns:
-            ``(index, d2)`` of the wall, or ``(None, inf)`` when none matches.
+            ``(index, d2, near)``: the matching wall and its distance, or ``(None, inf, near)``
+            when none matches; ``near`` says some wall is close in angle, offset and extent (an
+            unmatched observation near a wall is doubtful: it must not found a duplicate wall).
         """
-        d2, ok = self.distances(obs)
-        if not ok.any():
-            return None, math.inf
+        d2, near = self.distances(obs)
+        if not np.isfinite(d2).any():
+            return None, math.inf, bool(near.any())
         i = int(np.argmin(d2))
-        return i, float(d2[i])
+        return i, float(d2[i]), True
 
     # ---- changing ----------------------------------------------------------------------------
     def add(self, obs: MapObservation) -> int:

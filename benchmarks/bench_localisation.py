@@ -1,0 +1,238 @@
+"""Benchmark: EKF localisation on wall landmarks against dead reckoning over long drifting runs.
+
+The harness drives the simulated robot around a ring of corridors (an in-code world) with a
+scripted controller that steers on ground truth, keeping it on the corridor centre line; the
+:class:`~mazebt.world_model.localisation.Localiser` only sees odometry and the landmarks extracted
+from each scan. Errors are measured in the map frame (the start pose), where dead reckoning lives
+too.
+
+Run::
+
+    /tmp/v/bin/python benchmarks/bench_localisation.py            # 2 % and 5 % drift, >= 100 m
+    /tmp/v/bin/python benchmarks/bench_localisation.py --laps 1 --drift 0.05
+
+Prints position error p95/max [m] and heading error p95/max [deg] for the estimate and for
+dead reckoning, per drift setting.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import time
+
+import numpy as np
+
+from mazebt.robot.config import load_robot_config
+from mazebt.robot.messages import BaseReference, LaserScan
+from mazebt.simulator import Simulator, load_sim_config
+from mazebt.simulator.world import parse_world
+from mazebt.vision.perception import WallLine
+from mazebt.world_model.frames import relative
+from mazebt.world_model.localisation import Localiser
+from mazebt.world_model.motion_model import wrap_angle
+
+# ---- the world: a 1 m wide ring of corridors with a few alcoves --------------------------------
+OUTER = (0.0, 0.0, 12.0, 8.0)
+INNER = (1.0, 1.0, 11.0, 7.0)
+CENTRE_LINE = [(0.5, 0.5), (11.5, 0.5), (11.5, 7.5), (0.5, 7.5)]
+
+
+def ring_world() -> dict:
+    """World data: outer and inner boxes, with alcoves (0.8 m wide, 0.6 m deep) in the outer
+    wall so long corridors have features along them."""
+    x0, y0, x1, y1 = OUTER
+    walls = []
+    # bottom outer wall with two alcoves at x = 3.5..4.3 and 7.5..8.3
+    xs = [x0, 3.5, 4.3, 7.5, 8.3, x1]
+    walls += [[[xs[0], y0], [xs[1], y0]], [[xs[2], y0], [xs[3], y0]], [[xs[4], y0], [xs[5], y0]]]
+    for a, b in ((3.5, 4.3), (7.5, 8.3)):
+        walls += [[[a, y0], [a, y0 - 0.6]], [[a, y0 - 0.6], [b, y0 - 0.6]], [[b, y0 - 0.6], [b, y0]]]
+    # top outer wall with one alcove at x = 5.6..6.4
+    walls += [[[x0, y1], [5.6, y1]], [[6.4, y1], [x1, y1]],
+              [[5.6, y1], [5.6, y1 + 0.6]], [[5.6, y1 + 0.6], [6.4, y1 + 0.6]],
+              [[6.4, y1 + 0.6], [6.4, y1]]]
+    # left and right outer walls; the right one with an alcove at y = 3.6..4.4
+    walls += [[[x0, y0], [x0, y1]], [[x1, y0], [x1, 3.6]], [[x1, 4.4], [x1, y1]],
+              [[x1, 3.6], [x1 + 0.6, 3.6]], [[x1 + 0.6, 3.6], [x1 + 0.6, 4.4]],
+              [[x1 + 0.6, 4.4], [x1, 4.4]]]
+    ix0, iy0, ix1, iy1 = INNER
+    walls += [[[ix0, iy0], [ix1, iy0]], [[ix1, iy0], [ix1, iy1]], [[ix1, iy1], [ix0, iy1]],
+              [[ix0, iy1], [ix0, iy0]]]
+    return {"name": "ring", "robot": {"start": [2.0, 0.5, 0.0]}, "walls": walls,
+            "exit": [[30.0, 30.0], [31.0, 30.0], [31.0, 31.0], [30.0, 31.0]]}
+
+
+# ---- scripted controller on ground truth (the harness may read it; the Localiser may not) -----
+def control(pose: tuple[float, float, float], speed: float) -> BaseReference:
+    """Follow the ring's centre line anticlockwise: pursuit of a point 0.6 m ahead on the path."""
+    x, y, th = pose
+    pts = np.array(CENTRE_LINE + CENTRE_LINE[:1])
+    best = (math.inf, 0, 0.0)
+    for i in range(4):
+        a, b = pts[i], pts[i + 1]
+        ab = b - a
+        t = float(np.clip(np.dot([x, y] - a, ab) / np.dot(ab, ab), 0.0, 1.0))
+        d = float(np.hypot(*(a + t * ab - [x, y])))
+        if d < best[0]:
+            best = (d, i, t)
+    _, i, t = best
+    ahead = 0.6
+    a, b = pts[i], pts[i + 1]
+    seg_len = float(np.hypot(*(b - a)))
+    s = t * seg_len + ahead
+    while s > seg_len:
+        s -= seg_len
+        i = (i + 1) % 4
+        a, b = pts[i], pts[i + 1]
+        seg_len = float(np.hypot(*(b - a)))
+    target = a + (b - a) * (s / seg_len)
+    v = target - [x, y]
+    v = v / max(np.hypot(*v), 1e-9) * speed
+    heading = math.atan2(v[1], v[0])
+    c, sn = math.cos(th), math.sin(th)
+    return BaseReference(c * v[0] + sn * v[1], -sn * v[0] + c * v[1],
+                         float(np.clip(2.5 * wrap_angle(heading - th), -1.2, 1.2)))
+
+
+# ---- landmark extraction -------------------------------------------------------------------
+# STAND-IN: a small split-and-merge extractor used only until mazebt.vision offers one.
+def standin_extract(scan: LaserScan, split_m: float = 0.03, break_m: float = 0.15,
+                    min_points: int = 15, min_length: float = 0.3) -> list[WallLine]:
+    """Split-and-merge plus a total-least-squares fit per segment (benchmark stand-in)."""
+    ok = scan.valid
+    ang = scan.angles[ok]
+    r = scan.ranges[ok]
+    pts = np.column_stack((r * np.cos(ang), r * np.sin(ang)))
+    if len(pts) < min_points:
+        return []
+    gaps = np.hypot(*np.diff(pts, axis=0).T) > break_m
+    cuts = np.flatnonzero(gaps) + 1
+    out: list[WallLine] = []
+    stack = [(a, b) for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(pts)])]
+    while stack:
+        a, b = stack.pop()
+        if b - a < min_points:
+            continue
+        p, q = pts[a], pts[b - 1]
+        d = q - p
+        n = np.array([-d[1], d[0]]) / max(np.hypot(*d), 1e-9)
+        dist = np.abs((pts[a:b] - p) @ n)
+        k = int(np.argmax(dist))
+        if dist[k] > split_m and 2 < k < b - a - 2:
+            stack += [(a, a + k + 1), (a + k, b)]
+            continue
+        seg = pts[a:b]
+        c = seg.mean(axis=0)
+        _, sv, vt = np.linalg.svd(seg - c, full_matrices=False)
+        normal = vt[1]
+        p_ = float(c @ normal)
+        if p_ < 0:
+            normal, p_ = -normal, -p_
+        alpha = math.atan2(normal[1], normal[0])
+        tang = np.array([-normal[1], normal[0]])
+        s = (seg - c) @ tang
+        length = float(s.max() - s.min())
+        if length < min_length:
+            continue
+        m = len(seg)
+        res = float(sv[1] / math.sqrt(max(m - 2, 1)))
+        sig_a = res / (length * math.sqrt(m / 12.0))
+        along = float(c @ tang)  # centroid's distance from the foot point along the line
+        sig_p = math.sqrt(res ** 2 / m + (along * sig_a) ** 2)
+        st, en = c + s.min() * tang, c + s.max() * tang
+        out.append(WallLine(alpha, p_, (float(st[0]), float(st[1])), (float(en[0]), float(en[1])),
+                            m, sig_a, sig_p))
+    return out
+
+
+def extractor():
+    """The vision package's landmark extractor when there is one, else the stand-in."""
+    try:
+        import mazebt.vision as vision
+        for name in ("extract_landmarks", "extract_walls", "extract_lines"):
+            fn = getattr(vision, name, None)
+            if callable(fn):
+                return fn, f"mazebt.vision.{name}"
+    except ImportError:
+        pass
+    return standin_extract, "stand-in split-and-merge (benchmark only)"
+
+
+# ---- one run ---------------------------------------------------------------------------------
+def run(drift: float, laps: float, seed: int, speed: float) -> dict:
+    """Drive ``laps`` rounds of the ring with distance drift ``drift`` and a heading drift."""
+    robot = load_robot_config()
+    config = load_sim_config(overrides={"odometry": {
+        "distance_scale_error": drift, "heading_scale_error": drift / 2,
+        "heading_drift_rad_per_m": 0.01, "noise_sigma": 0.002}})
+    sim = Simulator(parse_world(ring_world()), robot, config, seed=seed)
+    start = sim.pose
+    loc = Localiser()
+    extract, ext_name = extractor()
+    period = robot.period
+    perimeter = 2 * (11.0 + 7.0)
+    pos_e, head_e, pos_o, head_o, nees = [], [], [], [], []
+    t0 = time.perf_counter()
+    ticks = 0
+    while sim.distance < laps * perimeter and sim.outcome is None:
+        scan, odom = sim.scan(), sim.odometry()
+        est = loc.step(odom, extract(scan))
+        truth = relative(start, sim.pose)
+        e = np.array([est.pose[0] - truth[0], est.pose[1] - truth[1],
+                      wrap_angle(est.pose[2] - truth[2])])
+        pos_e.append(math.hypot(e[0], e[1]))
+        head_e.append(abs(math.degrees(e[2])))
+        pos_o.append(math.hypot(odom.x - truth[0], odom.y - truth[1]))
+        head_o.append(abs(math.degrees(wrap_angle(odom.a - truth[2]))))
+        nees.append(float(e @ np.linalg.solve(est.covariance, e)))
+        sim.command(control(sim.pose, speed))
+        sim.run_for(period)
+        ticks += 1
+    wall = time.perf_counter() - t0
+    p = lambda v, q: float(np.percentile(v, q))  # noqa: E731
+    return {"drift": drift, "distance_m": sim.distance, "outcome": sim.outcome, "ticks": ticks,
+            "walls": len(loc.wall_map), "extractor": ext_name,
+            "pos_p95": p(pos_e, 95), "pos_max": max(pos_e), "head_p95": p(head_e, 95),
+            "head_max": max(head_e), "odo_pos_p95": p(pos_o, 95), "odo_pos_max": max(pos_o),
+            "odo_head_p95": p(head_o, 95), "odo_head_max": max(head_o),
+            "nees_mean": float(np.mean(nees)), "ms_per_tick": 1000 * wall / max(ticks, 1)}
+
+
+def machine() -> str:
+    cpu = "unknown cpu"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import os
+    return f"{os.cpu_count()} cores, {cpu}, Python {platform.python_version()}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--drift", type=float, nargs="+", default=[0.02, 0.05],
+                    help="odometry distance scale errors to run (heading scale error is half)")
+    ap.add_argument("--laps", type=float, default=3.0, help="rounds of the 36 m ring")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--speed", type=float, default=0.45)
+    args = ap.parse_args()
+    print(f"# bench_localisation  {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}  {machine()}")
+    for d in args.drift:
+        r = run(d, args.laps, args.seed, args.speed)
+        print(f"drift {100 * d:.0f} % + 0.01 rad/m: {r['distance_m']:.1f} m, {r['ticks']} ticks, "
+              f"outcome {r['outcome']}, {r['walls']} walls mapped, extractor: {r['extractor']}")
+        print(f"  estimate : position p95 {r['pos_p95']:.3f} m  max {r['pos_max']:.3f} m | "
+              f"heading p95 {r['head_p95']:.2f} deg  max {r['head_max']:.2f} deg | "
+              f"mean NEES {r['nees_mean']:.2f}")
+        print(f"  odometry : position p95 {r['odo_pos_p95']:.3f} m  max {r['odo_pos_max']:.3f} m | "
+              f"heading p95 {r['odo_head_p95']:.2f} deg  max {r['odo_head_max']:.2f} deg")
+        print(f"  cost     : {r['ms_per_tick']:.2f} ms per tick (simulation included)")
+
+
+if __name__ == "__main__":
+    main()
