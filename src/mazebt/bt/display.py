@@ -52,7 +52,8 @@ def text(root: py_trees.behaviour.Behaviour, status: bool = True, unicode: bool 
     """The tree as indented text, one node per line.
 
     A line is ``<shape> <name> (<type>) [<status>] -- <feedback>``; the type is shown when it
-    differs from the name, ``<<`` marks the active leaf (the tip of the running branch).
+    differs from the name, ``<<`` marks the tip: the leaf where the last tick ended (the active
+    leaf while the tree is RUNNING).
     Shapes: ``{-}``/``[-]`` sequence with/without memory, ``{o}``/``[o]`` selector, ``/_/``
     parallel, ``-^-`` decorator, ``-->`` leaf.
 

@@ -115,7 +115,8 @@ class Param:
             anything, an ``enum.Enum`` subclass accepts its members' values (or names).
         default: the value used when the tree does not give one; :data:`REQUIRED` if it must.
         doc: what the parameter means, with its unit.
-        choices: if not empty, the only values allowed.
+        choices: if not empty, the only values allowed (for a ``list`` parameter: the only
+            values allowed as items).
         minimum: if given, the smallest value allowed (numbers only).
         maximum: if given, the largest value allowed (numbers only).
     """
@@ -155,9 +156,14 @@ class Param:
                 break
         else:
             raise TypeError(f"expected {type_name(self.type)}, got {_describe(value)}")
-        if self.choices and converted not in self.choices:
-            allowed = ", ".join(repr(c) for c in self.choices)
-            raise ValueError(f"must be one of {allowed}, got {value!r}")
+        if self.choices:
+            # For a list parameter the choices constrain each item ("kinds: [dead_end, exit]").
+            items = converted if isinstance(converted, list) else [converted]
+            bad = [v for v in items if v not in self.choices]
+            if bad:
+                allowed = ", ".join(repr(c) for c in self.choices)
+                what = "each item must" if isinstance(converted, list) else "must"
+                raise ValueError(f"{what} be one of {allowed}, got {bad[0]!r}")
         if self.minimum is not None and converted < self.minimum:
             raise ValueError(f"must be at least {self.minimum}, got {value!r}")
         if self.maximum is not None and converted > self.maximum:

@@ -57,9 +57,13 @@ class Origin:
     source: str
     path: KeyPath
     line: int | None
+    lines: Source | None = field(default=None, compare=False, repr=False)
 
     def problem(self, message: str, subpath: KeyPath = ()) -> Problem:
-        return Problem(self.source, format_path(self.path + tuple(subpath)), message, self.line)
+        """A problem at this node, or at a key inside it (with that key's line when known)."""
+        path = self.path + tuple(subpath)
+        line = self.lines.line(path) if self.lines is not None else self.line
+        return Problem(self.source, format_path(path), message, line)
 
     def __str__(self) -> str:
         return f"{self.source}:{self.line}" if self.line else self.source
@@ -221,7 +225,7 @@ class _Loader:
         tree = None
         if "tree" in data:
             tree = self.node(chk, ("tree",), data["tree"])
-        elif not subtrees:
+        elif "subtrees" not in data:
             chk.fail((), "no 'tree:' and no 'subtrees:': nothing to load")
         return TreeSpec(tree=tree, subtrees=subtrees, includes=tuple(includes),
                         description=description, source=str(path))
@@ -270,7 +274,7 @@ class _Loader:
             return None
         kind = kinds[0]
         chk.mapping(path, value, optional=_NODE_KEYS[kind])
-        origin = Origin(chk.source.name, tuple(path), chk.source.line(path))
+        origin = Origin(chk.source.name, tuple(path), chk.source.line(path), chk.source)
         name = self._name(chk, path + ("name",), value.get("name"))
         remap = self._remap(chk, path + ("remap",), value.get("remap"))
         if kind == "leaf":
@@ -571,7 +575,7 @@ class _CrossCheck:
 
     def _recursion(self, spec: TreeSpec, scope: dict[str, Node]) -> None:
         """A subtree may not contain itself, directly or through others."""
-        reported: set[str] = set()
+        reported: set[frozenset[str]] = set()
 
         def refs(node: Node) -> list[SubtreeNode]:
             return [n for n in _walk(node) if isinstance(n, SubtreeNode)]
@@ -581,17 +585,17 @@ class _CrossCheck:
                 if ref.subtree not in scope:
                     continue
                 if ref.subtree in chain:
-                    cycle = " -> ".join(chain[chain.index(ref.subtree):] + (ref.subtree,))
-                    if ref.subtree not in reported:
-                        reported.add(ref.subtree)
+                    members = chain[chain.index(ref.subtree):]
+                    cycle = " -> ".join(members + (ref.subtree,))
+                    if frozenset(members) not in reported:  # one report per cycle
+                        reported.add(frozenset(members))
                         self.problems.append(ref.origin.problem(
                             f"subtree '{ref.subtree}' contains itself: {cycle}", ("subtree",)))
                     continue
                 visit(ref.subtree, chain + (ref.subtree,))
 
         for name in spec.subtrees:
-            if name not in reported:
-                visit(name, (name,))
+            visit(name, (name,))
 
 
 # -- public API --------------------------------------------------------------------------------
