@@ -107,6 +107,17 @@ def test_node_without_kind_suggests_the_misspelt_kind(tmp_path, capsys):
     assert "did you mean 'sequence'" in message
 
 
+def test_a_key_written_twice_is_reported(tmp_path, capsys):
+    path = write(tmp_path, OK_HEAD + "    - leaf: wait_ticks\n      params: {ticks: 2}\n      params: {ticks: 3}\n")
+    message = one_error(path, capsys)
+    assert f"{path}:6: tree.children[0].params: key 'params' is written twice (also line 5)" in message
+
+
+def test_include_must_be_a_list(tmp_path, capsys):
+    path = write(tmp_path, "include: lib.yaml\ntree: {leaf: succeed}\n")
+    assert "include: expected a list of files, e.g. 'include: [lib.yaml]'" in one_error(path, capsys)
+
+
 def test_node_with_two_kinds(tmp_path, capsys):
     path = write(tmp_path, OK_HEAD + "    - leaf: succeed\n      subtree: x\n")
     assert "tree.children[0]: a node has exactly one of" in one_error(path, capsys)

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Callable, Union
 
 import py_trees
+import yaml
 
 from mazebt.bt.leaf import KEY_PATTERN, Leaf, absolute_key, param_problems
 from mazebt.bt.registry import DECORATORS, BuildContext, leaf_types
@@ -195,6 +196,7 @@ class _Loader:
             self.cache[resolved] = None
             return None
         chk = Checker(source)
+        _duplicate_keys(chk, path)
         spec = self._top(chk, data, path, chain + (resolved,))
         self.problems.extend(chk.problems)
         self.cache[resolved] = spec
@@ -232,6 +234,9 @@ class _Loader:
 
     def _includes(self, chk: Checker, value: Any, path: Path, chain: tuple[Path, ...]) -> list[Include]:
         if value is None:
+            return []
+        if isinstance(value, str):
+            chk.fail(("include",), f"expected a list of files, e.g. 'include: [{value}]'")
             return []
         if chk.sequence(("include",), value) is None:
             return []
@@ -420,6 +425,33 @@ class _Loader:
         return CompositeNode(kind=kind, children=tuple(children), name=name, memory=memory,
                              policy=policy, synchronise=synchronise, selected=selected,
                              remap=remap, origin=origin)
+
+
+def _duplicate_keys(chk: Checker, path: Path) -> None:
+    """A key written twice in one mapping: YAML keeps the last silently, we report it."""
+    try:
+        root = yaml.compose(path.read_text(encoding="utf-8"), Loader=yaml.SafeLoader)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return  # already reported by the YAML reader
+
+    def walk(node: yaml.Node, where: KeyPath) -> None:
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, int] = {}
+            for key, value in node.value:
+                k = key.value if isinstance(key, yaml.ScalarNode) else None
+                if k is not None and k in seen:
+                    chk.problems.append(Problem(chk.source.name, format_path(where + (k,)),
+                                                f"key '{k}' is written twice (also line {seen[k]});"
+                                                " YAML would keep only the last", key.start_mark.line + 1))
+                elif k is not None:
+                    seen[k] = key.start_mark.line + 1
+                walk(value, where + (k,))
+        elif isinstance(node, yaml.SequenceNode):
+            for i, item in enumerate(node.value):
+                walk(item, where + (i,))
+
+    if root is not None:
+        walk(root, ())
 
 
 def _kind(value: Any) -> str:
@@ -640,7 +672,8 @@ def build(spec: TreeSpec, clock: Callable[[], float] = time.monotonic) -> py_tre
 
     Each built behaviour gets a ``spec_origin`` attribute (:class:`Origin`: file, node path,
     line) so logs can point back into the tree file, and ``spec_kind`` (leaf or decorator type,
-    or composite kind) for the dumps.
+    or composite kind) for the dumps; the root also gets ``tree_spec`` (the spec it was built from,
+    e.g. for :func:`mazebt.bt.writer.write_tree`).
 
     Args:
         spec: a spec from :func:`load_tree` (or built in Python).
@@ -714,6 +747,7 @@ def build(spec: TreeSpec, clock: Callable[[], float] = time.monotonic) -> py_tre
     root = make(spec.tree, (), None, 0)
     if problems:
         raise UserError(problems)
+    root.tree_spec = spec
     return root
 
 
