@@ -27,6 +27,7 @@ class TurnParams:
     depth: float
     min_radius: float
     done_tolerance: float
+    corner_margin: float
 
 
 @dataclass(frozen=True)

@@ -12,11 +12,12 @@ turn:
   depth: 0.45             # how far past the side corridor's mouth the turn ends [m]
   min_radius: 0.15        # smallest arc radius [m]
   done_tolerance: 0.05    # position error that counts as arrived [m]
+  corner_margin: 0.12     # the path keeps the footprint's half-diagonal plus this from the inside corner [m]
 
 turn_around:
   tolerance: 0.05         # heading error that counts as done [rad]
 
 safety:
-  margin: 0.06            # clearance the footprint must keep from every laser point [m]
+  margin: 0.03            # clearance the footprint must keep from every laser point [m]
   horizon: 0.6            # look-ahead of the predicted sweep [s]
   steps: 6                # poses checked along the sweep

@@ -42,8 +42,13 @@ class TurnPath:
         return self.step * (len(self.points) - 1)
 
 
-def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step: float = 0.01) -> TurnPath:
+def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step: float = 0.01,
+              inside_corner: float | None = None, clearance: float = 0.0) -> TurnPath:
     """The path of a turn in the turn's local frame.
+
+    The arc radius is the largest (up to ``min(c, lateral + depth)``) whose path keeps
+    ``clearance`` from the inside corner of the junction, ``(inside_corner, side * lateral)``; a
+    wide arc is fastest but cuts that corner.
 
     Args:
         ahead: distance ahead to the centre line of the target corridor [m] (c).
@@ -51,6 +56,9 @@ def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step:
         lateral: distance sideways to the side corridor's mouth [m].
         params: turn parameters (depth past the mouth, minimum radius).
         step: sampling distance [m].
+        inside_corner: distance ahead to the near edge of the side opening [m], if known.
+        clearance: distance the path must keep from the inside corner [m] (the footprint's
+            half-diagonal plus a margin: the robot rotates along the arc).
 
     Returns:
         The sampled path.
@@ -61,7 +69,23 @@ def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step:
         s = np.linspace(0.0, (n - 1) * step, n)
         return TurnPath(np.column_stack((s, np.zeros(n))), np.zeros(n), step)
     end_y = max(lateral, 0.0) + params.depth
-    radius = min(ahead, end_y)
+    largest = min(ahead, end_y)
+    if inside_corner is None:
+        return _arc_path(ahead, side, end_y, largest, params, step)
+    corner = np.array([inside_corner, side * lateral])
+    best, best_gap = None, -math.inf
+    for radius in np.linspace(largest, 0.0, 16):
+        path = _arc_path(ahead, side, end_y, float(radius), params, step)
+        gap = float(np.min(np.hypot(*(path.points - corner).T)))
+        if gap >= clearance:
+            return path
+        if gap > best_gap:
+            best, best_gap = path, gap
+    return best
+
+
+def _arc_path(ahead: float, side: int, end_y: float, radius: float, params: TurnParams,
+              step: float) -> TurnPath:
     if radius < params.min_radius:
         radius = 0.0  # too tight for an arc: go to the centre line, rotate on the spot, go in
     s1 = ahead - radius
@@ -123,6 +147,9 @@ class TurnTracker:
         look = min(last, self.progress + max(1, int(0.08 / self.path.step)))
         tx, ty = pts[look]
         th = self.path.headings[look]
+        # The heading follows the path where the robot is (not the look-ahead), so at a pivot
+        # it turns on the pivot rather than before it.
+        th_here = self.path.headings[min(last, self.progress + 1)]
         # Feedforward along the tangent, slowing to a stop at the end of the path.
         remaining = (last - self.progress) * self.path.step
         v = min(self.params.speed, max(0.05, 1.5 * remaining))
@@ -132,10 +159,15 @@ class TurnTracker:
         # Feedback on the x and y error toward the look-ahead point, in the local frame.
         ex, ey = tx - x, ty - y
         wx, wy = fx + self.k_turn * ex, fy + self.k_turn * ey
+        # Translate only as fast as the heading keeps up: at a pivot (radius 0) the robot
+        # rotates on the spot before it drives into the side corridor.
+        lag = abs(wrap_angle(th_here - a))
+        scale = min(1.0, max(0.0, 1.0 - (lag - 0.15) / 0.5))
+        wx, wy = wx * scale, wy * scale
         # Into the robot frame: rotate by -a.
         c, s = math.cos(a), math.sin(a)
         vx, vy = c * wx + s * wy, -s * wx + c * wy
-        omega = self.k_z * wrap_angle(th - a)
+        omega = self.k_z * wrap_angle(th_here - a)
         speed = math.hypot(vx, vy)
         if speed > limits.v_max:
             vx, vy = vx * limits.v_max / speed, vy * limits.v_max / speed

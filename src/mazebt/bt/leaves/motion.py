@@ -137,8 +137,15 @@ class TakeTurn(_MotionSkill):
             side = 1 if opening is Opening.LEFT else -1
             ahead, lateral = (corner.entry_near + corner.entry_far) / 2, corner.lateral
         e_z = perception.misalignment_rad or 0.0
-        frame = LocalFrame((odom.x, odom.y, wrap_angle(odom.a + e_z)))
-        path = turn_path(ahead, side, lateral, motion.turn)
+        # The frame sits on the corridor's centre line (e_y to the left), aligned with the world.
+        e_y = perception.centre_error_m or 0.0
+        c, s = math.cos(odom.a + e_z), math.sin(odom.a + e_z)
+        frame = LocalFrame((odom.x - s * e_y, odom.y + c * e_y, wrap_angle(odom.a + e_z)))
+        fp = robot.footprint
+        clearance = math.hypot(fp.length / 2, fp.width / 2) + motion.turn.corner_margin
+        near = corner.entry_near if corner is not None and side != 0 else None
+        path = turn_path(ahead, side, lateral - side * e_y, motion.turn, inside_corner=near,
+                         clearance=clearance)
         self._tracker = TurnTracker(path, frame, motion.turn, robot.gains.get("k_turn", 1.0),
                                     robot.gains.get("k_z", 1.0))
         self._best = (0, self.get("time", 0.0))
