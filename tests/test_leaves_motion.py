@@ -135,21 +135,23 @@ def test_leave_exit_keeps_driving():
 
 def test_safety_guard_scales_a_command_toward_a_wall():
     b = Board()
+    m, horizon = b.motion_config.safety.margin, b.motion_config.safety.horizon
     b.put(scan=scan_corridor(1.0, front=0.3), command=BaseReference(0.5, 0.0, 0.0))
     guard = SafetyGuard()
     assert tick(guard) == Status.RUNNING
-    # 0.14 m free in front of the grown box: the 0.6 s sweep allows at most 0.14 / 0.6 m/s.
-    assert 0.15 < b.command_safe.vx <= 0.14 / 0.6 + 1e-3
-    b.put(scan=scan_corridor(1.0, front=0.165))
+    # The sweep over the horizon may use only the free space in front of the grown box.
+    free = 0.3 - 0.1 - m
+    assert 0.5 * free / horizon < b.command_safe.vx <= free / horizon + 1e-3
+    b.put(scan=scan_corridor(1.0, front=0.1 + m + 0.005))
     tick(guard)
     assert b.command_safe.vx < 0.02
     b.put(scan=scan_corridor(1.0), command=BaseReference(0.5, 0.0, 0.0))
     tick(guard)
     assert b.command_safe == BaseReference(0.5, 0.0, 0.0)
-    # Sideways in a 0.6 m corridor: the wall is 0.04 m beyond the grown box.
-    b.put(scan=scan_corridor(0.6), command=BaseReference(0.0, 0.5, 0.0))
+    # Sideways in a 0.5 m corridor: the wall is 0.05 m beside the body.
+    b.put(scan=scan_corridor(0.5), command=BaseReference(0.0, 0.5, 0.0))
     tick(guard)
-    assert b.command_safe.vy <= 0.04 / 0.6 + 1e-3
+    assert b.command_safe.vy <= (0.05 - m) / horizon + 1e-3
     guard.stop(Status.INVALID)
     assert b.command_safe == STOP
 
