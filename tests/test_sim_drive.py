@@ -206,3 +206,16 @@ def test_report_floats_are_plain_json(capsys, tmp_path):
     _, rep, _ = _drive(capsys, "corridor_left", "--commands", sched)
     assert all(isinstance(v, float) and math.isfinite(v) for v in rep["pose"] + rep["odometry"])
     assert math.copysign(1.0, rep["pose"][1]) == 1.0  # no "-0.0"
+
+
+def test_docs_show_the_example_and_its_real_output(capsys):
+    """docs/simulator.md shows the shipped schedule and what it prints; keep both current."""
+    doc = (ROOT / "docs" / "simulator.md").read_text()
+    shown_csv = doc.split("```csv\n", 1)[1].split("```", 1)[0].strip().splitlines()
+    shipped = [ln for ln in EXAMPLE.read_text().splitlines()
+               if ln.strip() and not ln.startswith("#")]
+    assert shown_csv == shipped
+    shown = json.loads(doc.split("<!-- drive_corridor output -->\n```json\n", 1)[1]
+                       .split("```", 1)[0])
+    _, rep, _ = _drive(capsys, "corridor_left", "--commands", EXAMPLE)
+    assert shown == rep
