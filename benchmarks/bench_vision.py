@@ -1,0 +1,339 @@
+"""Laser-vision benchmark: a matrix of simulated situations, scored against the built worlds.
+
+Situations: straight corridors, dead ends (all door candidates by the course rule), L turns left
+and right, the three T shapes, crossings, the parallel-wall-offset junction (the corridor after a
+side arm shifted sideways, so the arm's far wall and the main walls do not line up), a staggered
+crossing (right arm shifted along x), open space (a 4 x 4 m room) and the exit (beyond an open
+corridor end). Corridor widths 0.5 to 1.5 m, misalignment -15..+15 degrees, off-centre positions,
+range noise sigma 0.01 to 0.03 m, 0 to 5 % dropouts.
+
+Run:  /tmp/v/bin/python benchmarks/bench_vision.py [--n 60] [--seed 1] [--write docs/vision.md]
+
+Prints a confusion matrix (kind), the situation accuracy (kind and openings), compass error
+percentiles, landmark errors for both extractors and the time per scan for all vision steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import platform
+import subprocess
+import sys
+import time
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from test_vision_scenes import (  # noqa: E402
+    junction_world, open_end_world, place, room_world)
+
+from mazebt.errors import UserError  # noqa: E402
+from mazebt.simulator import Simulator, load_sim_config  # noqa: E402
+from mazebt.simulator.world import World  # noqa: E402
+from mazebt.vision import load_vision_config, perceive  # noqa: E402
+from mazebt.vision.landmarks import extract  # noqa: E402
+from mazebt.vision.points import beams_from_scan  # noqa: E402
+
+J = 2.0
+SHAPES = {
+    "L_left": {"left"}, "L_right": {"right"}, "T_left_right": {"left", "right"},
+    "T_left_front": {"left", "front"}, "T_right_front": {"right", "front"},
+    "crossing": {"left", "right", "front"},
+}
+
+
+@dataclass
+class Case:
+    family: str
+    world: World
+    pose: tuple
+    kind: str
+    openings: frozenset
+    distance: float | None
+    band: str            # in / near (0-0.5 m) / mid (0.5-1.0) / far (1.0-1.5) / -
+    door: bool | None = None
+
+
+def _rand_pose(rng, x, w, margin=0.25):
+    half = max(w / 2 - margin, 0.0)
+    return (x, float(rng.uniform(-half, half)), math.radians(float(rng.uniform(-15, 15))))
+
+
+def build_cases(n: int, seed: int) -> list[Case]:
+    """``n`` cases per family, drawn reproducibly."""
+    rng = np.random.default_rng(seed)
+    cases: list[Case] = []
+    widths = lambda: float(rng.choice([0.5, 0.75, 1.0, 1.25, 1.5]))  # noqa: E731
+    for fam, shape in list(SHAPES.items()) + [("offset_jog", None), ("staggered", None)]:
+        for k in range(n):
+            w, ws = widths(), widths()
+            mirror = bool(rng.random() < 0.5)
+            if fam == "offset_jog":
+                shape_k, jog, stag = {"left", "front"}, float(rng.choice([0.1, 0.15, 0.2])), 0.0
+                world = junction_world(shape_k, w, ws, J, jog=jog, mirror=mirror)
+            elif fam == "staggered":
+                shape_k, jog, stag = {"left", "right", "front"}, 0.0, float(rng.uniform(0.1, 0.3))
+                ws = max(ws, 0.75)
+                world = junction_world(shape_k, w, ws, J, stagger=stag, mirror=mirror)
+            else:
+                shape_k, jog, stag = shape, 0.0, 0.0
+                world = junction_world(shape_k, w, ws, J, mirror=mirror and False)
+                mirror = False
+            band = ["in", "near", "mid", "far"][k % 4]
+            if band == "in":
+                x = J + float(rng.uniform(0.15, max(ws - 0.15, 0.16)))
+            else:
+                lo = {"near": 0.0, "mid": 0.5, "far": 1.0}[band]
+                x = J - float(rng.uniform(lo + 0.02, lo + 0.5))
+            sides = set(shape_k)
+            if mirror:
+                sides = {{"left": "right", "right": "left"}.get(s, s) for s in sides}
+            cases.append(Case(fam, world, _rand_pose(rng, x, w + (jog if band == "in" else 0)),
+                              "junction", frozenset(sides), max(0.0, J - x), band))
+    for k in range(n):
+        w = widths()
+        cases.append(Case("corridor", junction_world({"front"}, w, w, J),
+                          _rand_pose(rng, float(rng.uniform(-2.0, 6.0)), w), "corridor",
+                          frozenset({"front"}), 0.0, "-"))
+        end = J + w
+        d = float(rng.uniform(0.4, 1.4))
+        cases.append(Case("dead_end_door", junction_world(set(), w, w, J),
+                          _rand_pose(rng, end - d, w), "dead_end", frozenset(),
+                          max(0.0, d - 0.3), "-", door=True))
+        room = room_world(4.0, 1.0)
+        cases.append(Case("open_space", room,
+                          (float(rng.uniform(0.9, 3.1)), float(rng.uniform(0.9, 3.1)),
+                           float(rng.uniform(-math.pi, math.pi))),
+                          "open_space", None, 0.0, "-"))
+        cases.append(Case("exit", open_end_world(w),
+                          (float(rng.uniform(0.4, 2.0)), float(rng.uniform(-0.5, 0.5)),
+                           math.radians(float(rng.uniform(-15, 15)))),
+                          "exit", frozenset(), None, "-"))
+    return cases
+
+
+def _sim_config(rng):
+    sigma = float(rng.uniform(0.01, 0.03))
+    drop = float(rng.choice([0.0, 0.01, 0.02, 0.05]))
+    return load_sim_config(overrides={"laser": {"noise_sigma": sigma, "dropout_rate": drop}})
+
+
+def _true_lines(world: World, pose) -> np.ndarray:
+    """(alpha, p) of every wall's line in the robot frame, and its segment in the robot frame."""
+    x, y, th = pose
+    out = []
+    for wl in world.walls:
+        (x1, y1), (x2, y2) = wl.segment
+        c, s = math.cos(th), math.sin(th)
+        a = (c * (x1 - x) + s * (y1 - y), -s * (x1 - x) + c * (y1 - y))
+        b = (c * (x2 - x) + s * (y2 - y), -s * (x2 - x) + c * (y2 - y))
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        nx, ny = -ey, ex
+        nn = math.hypot(nx, ny)
+        nx, ny = nx / nn, ny / nn
+        p = nx * a[0] + ny * a[1]
+        if p < 0:
+            nx, ny, p = -nx, -ny, -p
+        out.append((math.atan2(ny, nx), p, a[0], a[1], b[0], b[1]))
+    return np.array(out)
+
+
+def _line_errors(lines, truth: np.ndarray) -> list[tuple[float, float]]:
+    """(|d alpha| deg, |d p| m) of each extracted line against the true wall it lies on."""
+    errs = []
+    for ln in lines:
+        mx = 0.5 * (ln.start[0] + ln.end[0])
+        my = 0.5 * (ln.start[1] + ln.end[1])
+        best = None
+        for a, p, x1, y1, x2, y2 in truth:
+            ex, ey = x2 - x1, y2 - y1
+            u = np.clip(((mx - x1) * ex + (my - y1) * ey) / (ex * ex + ey * ey), 0, 1)
+            d = math.hypot(x1 + u * ex - mx, y1 + u * ey - my)
+            if best is None or d < best[0]:
+                best = (d, a, p)
+        _, a, p = best
+        da = abs(math.remainder(ln.alpha - a, math.pi))
+        # Same normal direction: compare p; opposite normal (p near 0 cases): compare with -p.
+        dp = abs(ln.p - p) if abs(math.remainder(ln.alpha - a, 2 * math.pi)) < 1 else abs(ln.p + p)
+        errs.append((math.degrees(da), dp))
+    return errs
+
+
+def run(n: int, seed: int, debug: int | None = None) -> dict:
+    cfg = load_vision_config()
+    rng = np.random.default_rng(seed + 1000)
+    cases = build_cases(n, seed)
+    confusion: dict[str, Counter] = defaultdict(Counter)
+    per_family: dict[str, list[bool]] = defaultdict(list)
+    per_band: dict[str, list[bool]] = defaultdict(list)
+    failures = []
+    compass_err, times, dist_err = [], [], []
+    door_right, door_false_pos = [], []
+    lm = {m: {"err": [], "time": [], "count": []} for m in ("split_merge", "hough")}
+    skipped = 0
+    for i, c in enumerate(cases):
+        try:
+            from dataclasses import replace
+            world = replace(c.world, start=c.pose)
+            # Check the pose like a world file's start (footprint clear of every wall).
+            from mazebt.simulator.world import parse_world
+            parse_world(world.to_dict())
+        except UserError:
+            skipped += 1
+            continue
+        sim_cfg = _sim_config(rng)
+        sim = Simulator(world, config=sim_cfg, seed=seed * 7919 + i)
+        if debug is not None and i == debug:
+            return dict(world=world, scan=sim.scan(), sim_cfg=sim_cfg)
+        scan = sim.scan()
+        perceive(scan, cfg)  # warm caches
+        t0 = time.perf_counter()
+        p = perceive(scan, cfg)
+        times.append(time.perf_counter() - t0)
+        j = p.junction
+        got_kind = j.kind.value
+        confusion[c.kind][got_kind] += 1
+        ok = got_kind == c.kind
+        if ok and c.openings is not None:
+            ok = {o.value for o in j.openings} == set(c.openings)
+        per_family[c.family].append(ok)
+        if c.band != "-":
+            per_band[c.band].append(ok)
+        if not ok:
+            failures.append((i, c.family, c.band, round(c.pose[0], 2), round(c.pose[1], 2),
+                             round(math.degrees(c.pose[2]), 1), got_kind,
+                             sorted(o.value for o in j.openings),
+                             sorted(c.openings) if c.openings is not None else None))
+        if ok and c.distance is not None and c.kind in ("junction", "dead_end"):
+            dist_err.append(abs(j.distance_m - c.distance))
+        if c.kind == "dead_end":
+            door_right.append(p.door_candidate == c.door)
+        elif c.kind != "dead_end":
+            door_false_pos.append(p.door_candidate)
+        if p.misalignment_rad is not None and c.family != "exit":
+            true = -c.pose[2]
+            err = abs(math.remainder(p.misalignment_rad - true, math.pi / 2))
+            compass_err.append(math.degrees(err))
+        if c.family in ("exit",):
+            continue
+        truth = _true_lines(world, c.pose)
+        beams = beams_from_scan(scan, cfg.scan)
+        for m in lm:
+            t0 = time.perf_counter()
+            lines = extract(beams, p.misalignment_rad, math.pi / 2, cfg.landmarks, method=m)
+            lm[m]["time"].append(time.perf_counter() - t0)
+            lm[m]["err"] += _line_errors(lines, truth)
+            lm[m]["count"].append(len(lines))
+    decision = [ok for f, v in per_family.items() if f not in ("corridor", "exit") for ok in v]
+    return dict(confusion=confusion, per_family=per_family, per_band=per_band,
+                failures=failures, compass=np.array(compass_err), times=np.array(times),
+                dist=np.array(dist_err), door_right=door_right, door_fp=door_false_pos,
+                lm=lm, decision=decision, skipped=skipped, cases=len(cases), n=n, seed=seed)
+
+
+def _pct(a, q):
+    return float(np.percentile(a, q)) if len(a) else float("nan")
+
+
+def report(r: dict) -> str:
+    kinds = ["corridor", "dead_end", "junction", "open_space", "exit"]
+    out = []
+    out.append(f"cases: {r['cases'] - r['skipped']} scored ({r['skipped']} poses rejected as "
+               f"touching a wall), {r['n']} drawn per family, seed {r['seed']}")
+    out.append("")
+    out.append("Confusion matrix (rows: truth, columns: reported kind)")
+    out.append("")
+    out.append("| truth \\ got | " + " | ".join(kinds) + " |")
+    out.append("|---|" + "---|" * len(kinds))
+    for k in kinds:
+        row = r["confusion"].get(k, Counter())
+        out.append(f"| {k} | " + " | ".join(str(row.get(g, 0)) for g in kinds) + " |")
+    out.append("")
+    out.append("Situations right (kind and openings; open space: kind only)")
+    out.append("")
+    out.append("| family | right | of | % |")
+    out.append("|---|---|---|---|")
+    for f, v in sorted(r["per_family"].items()):
+        out.append(f"| {f} | {sum(v)} | {len(v)} | {100 * np.mean(v):.1f} |")
+    d = r["decision"]
+    out.append(f"| **decision points (all but corridor, exit)** | {sum(d)} | {len(d)} | "
+               f"**{100 * np.mean(d):.1f}** |")
+    out.append("")
+    out.append("Junction situations by the robot's distance to the decision point")
+    out.append("")
+    out.append("| distance | right | of | % |")
+    out.append("|---|---|---|---|")
+    names = {"in": "in it (0 m)", "near": "0-0.5 m ahead", "mid": "0.5-1.0 m ahead",
+             "far": "1.0-1.5 m ahead"}
+    for b in ("in", "near", "mid", "far"):
+        v = r["per_band"].get(b, [])
+        if v:
+            out.append(f"| {names[b]} | {sum(v)} | {len(v)} | {100 * np.mean(v):.1f} |")
+    out.append("")
+    ce = r["compass"]
+    out.append(f"Compass error |e_z - true| over {len(ce)} scans (misalignment within +-15 deg; "
+               f"open space: any heading): p50 {_pct(ce, 50):.3f} deg, p95 {_pct(ce, 95):.3f} deg,"
+               f" max {ce.max():.3f} deg")
+    de = r["dist"]
+    out.append(f"distance_m error (correct junctions and dead ends): p50 {_pct(de, 50):.3f} m, "
+               f"p95 {_pct(de, 95):.3f} m")
+    out.append(f"Door candidate right on dead ends: {sum(r['door_right'])}/{len(r['door_right'])};"
+               f" false door candidates elsewhere: {sum(r['door_fp'])}/{len(r['door_fp'])}")
+    t = r["times"] * 1e3
+    out.append(f"Time per 1000-beam scan, all vision steps (perceive): p50 {_pct(t, 50):.3f} ms, "
+               f"p99 {_pct(t, 99):.3f} ms, max {t.max():.3f} ms")
+    out.append("")
+    out.append("Wall landmarks (each extracted line against the true wall nearest its midpoint)")
+    out.append("")
+    out.append("| method | lines/scan | angle p50 (deg) | angle p95 | p p50 (mm) | p p95 (mm) | "
+               "off > 5 cm or 3 deg | time p50 (ms) | time p99 |")
+    out.append("|---|---|---|---|---|---|---|---|---|")
+    for m, v in r["lm"].items():
+        e = np.array(v["err"]) if v["err"] else np.zeros((0, 2))
+        bad = float(np.mean((e[:, 1] > 0.05) | (e[:, 0] > 3))) * 100 if len(e) else 0
+        tt = np.array(v["time"]) * 1e3
+        out.append(f"| {m} | {np.mean(v['count']):.1f} | {_pct(e[:, 0], 50):.3f} | "
+                   f"{_pct(e[:, 0], 95):.3f} | {1e3 * _pct(e[:, 1], 50):.1f} | "
+                   f"{1e3 * _pct(e[:, 1], 95):.1f} | {bad:.1f} % | {_pct(tt, 50):.3f} | "
+                   f"{_pct(tt, 99):.3f} |")
+    return "\n".join(out)
+
+
+def machine() -> str:
+    cpu = "unknown cpu"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    nproc = subprocess.run(["nproc"], capture_output=True, text=True).stdout.strip()
+    return (f"{datetime.date.today().isoformat()}, {cpu}, nproc {nproc}, "
+            f"Python {platform.python_version()}, numpy {np.__version__}")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=60, help="cases per family")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--failures", action="store_true", help="list the misclassified cases")
+    args = ap.parse_args()
+    r = run(args.n, args.seed)
+    print(f"machine: {machine()}")
+    print(report(r))
+    if args.failures:
+        for f in r["failures"]:
+            print("FAIL", f)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

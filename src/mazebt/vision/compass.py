@@ -1,0 +1,143 @@
+"""Compass: the robot's angular misalignment e_z with a world of walls at multiples of W.
+
+Method (after the seed's compass function, refined by a line fit):
+
+1. Points ``(x_i, y_i)`` inside the trust area (a square around the robot, robot-aligned) vote in
+   a Hough space: ``p(alpha) = x_i cos(alpha) + y_i sin(alpha)``. Because walls cross at
+   multiples of the world angle W, the space is folded: alpha in [-W/2, W/2) and its K = 180/W
+   rotated copies ``alpha + k W`` share one accumulator row, so every wall of the world votes for
+   the same folded angle.
+2. The strongest cell gives the coarse folded angle alpha*.
+3. The strongest separated p-peaks at each ``alpha* + k W`` are refined by total least squares on
+   their inliers (|p_i - p| < inlier distance); the misalignment is their count-weighted mean,
+   each folded into [-W/2, W/2):
+
+       e_z = sum_j n_j fold(alpha_j) / sum_j n_j,   fold(a) = ((a + W/2) mod W) - W/2.
+
+A wall's normal is alpha_w - theta in the robot frame, so fold(alpha) = -theta (mod W): e_z is the
+rotation that aligns the robot (omega = K_z e_z). The result is only meaningful while
+|theta| << W/2; beyond ``large_misalignment_deg`` it is flagged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mazebt.vision.config import CompassConfig
+from mazebt.vision.lines import LineFit, fit_line
+from mazebt.vision.perception import Quality
+
+
+@dataclass(frozen=True)
+class CompassResult:
+    """The compass's answer.
+
+    Args:
+        misalignment: e_z [rad], None when the compass has nothing to align to.
+        flags: quality flags raised.
+        lines: the refined lines used (robot frame).
+        votes: the strongest Hough cell's count.
+    """
+
+    misalignment: float | None
+    flags: frozenset[Quality]
+    lines: tuple[LineFit, ...] = ()
+    votes: int = 0
+
+
+def fold(a: np.ndarray | float, w: float) -> np.ndarray | float:
+    """Angle folded into [-w/2, w/2)."""
+    return np.mod(np.asarray(a) + w / 2, w) - w / 2
+
+
+def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
+    """Misalignment from the points of one scan (robot frame).
+
+    Args:
+        x, y: valid scan points [m].
+        cfg: compass settings.
+
+    Returns:
+        A :class:`CompassResult`; never raises for few or no points.
+    """
+    h = cfg.trust_half_m
+    m = (np.abs(x) <= h) & (np.abs(y) <= h)
+    xt, yt = x[m], y[m]
+    if len(xt) < cfg.min_points:
+        return CompassResult(None, frozenset({Quality.TOO_FEW_POINTS}))
+    w = math.radians(cfg.world_angle_deg)
+    k_fam = max(1, int(round(math.pi / w)))
+    step = math.radians(cfg.angle_step_deg)
+    base = np.arange(-w / 2, w / 2 - 1e-12, step)                     # (A,)
+    alphas = (base[None, :] + w * np.arange(k_fam)[:, None]).ravel()   # (K*A,)
+    pmax = h * math.sqrt(2.0)
+    n_p = int(math.ceil(2 * pmax / cfg.p_step_m)) + 1
+    # p for every (voting point, angle); rows of the folded accumulator are the base angles.
+    # Only every vote_stride-th point votes: the peak need only be coarse, the fit uses all.
+    xv, yv = xt[::cfg.vote_stride], yt[::cfg.vote_stride]
+    inv = 1.0 / cfg.p_step_m
+    p = np.outer(xv, np.cos(alphas) * inv) + np.outer(yv, np.sin(alphas) * inv)  # (N, K*A)
+    p += pmax * inv + 0.5
+    np.clip(p, 0, n_p - 1, out=p)
+    cell = p.astype(np.int64)
+    cell += (np.arange(len(alphas)) % len(base) * n_p)[None, :]
+    acc = np.bincount(cell.ravel(), minlength=len(base) * n_p)
+    best = int(acc.argmax())
+    votes = int(acc[best])
+    if votes * cfg.vote_stride < cfg.min_line_points:
+        return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)
+    a_star = float(base[best // n_p])
+    lines = _refine(xt, yt, a_star, w, k_fam, cfg)
+    if lines:
+        wts = np.array([ln.n for ln in lines], dtype=float)
+        dev = np.array([float(fold(ln.alpha - a_star, w)) for ln in lines])
+        # Average deviations from alpha* (not folded angles) so lines near +-W/2 do not cancel.
+        e_z = float(fold(a_star + (wts @ dev) / wts.sum(), w))
+    else:
+        e_z = float(fold(a_star, w))
+    flags = set()
+    if abs(e_z) > math.radians(cfg.large_misalignment_deg):
+        flags.add(Quality.LARGE_MISALIGNMENT)
+    return CompassResult(e_z, frozenset(flags), tuple(lines), votes)
+
+
+def _refine(x: np.ndarray, y: np.ndarray, a_star: float, w: float, k_fam: int,
+            cfg: CompassConfig) -> list[LineFit]:
+    """Total-least-squares fits of the strongest separated lines at alpha* + k W."""
+    cand: list[tuple[int, float, int]] = []   # (votes, p, family)
+    for k in range(k_fam):
+        a = a_star + k * w
+        p = x * math.cos(a) + y * math.sin(a)
+        lo = float(p.min())
+        idx = np.rint((p - lo) / cfg.p_step_m).astype(np.int64)
+        hist = np.bincount(idx)
+        # Peaks: cells at least as large as both neighbours, strong enough.
+        padded = np.concatenate(([0], hist, [0]))
+        peak = (hist >= padded[:-2]) & (hist >= padded[2:]) & (hist >= cfg.min_line_points)
+        for j in np.flatnonzero(peak):
+            cand.append((int(hist[j]), lo + j * cfg.p_step_m, k))
+    cand.sort(reverse=True)
+    out: list[LineFit] = []
+    taken: list[tuple[float, int]] = []
+    for votes, pc, k in cand:
+        if len(out) >= cfg.max_lines:
+            break
+        if any(kk == k and abs(pp - pc) < 3 * cfg.inlier_m for pp, kk in taken):
+            continue
+        taken.append((pc, k))
+        a = a_star + k * w
+        c, s = math.cos(a), math.sin(a)
+        sel = np.abs(x * c + y * s - pc) < cfg.inlier_m
+        fit = fit_line(x[sel], y[sel])
+        if fit is None:
+            continue
+        # One more pass with the refined line's own inliers.
+        c2, s2 = math.cos(fit.alpha), math.sin(fit.alpha)
+        sel = np.abs(x * c2 + y * s2 - fit.p) < cfg.inlier_m
+        fit2 = fit_line(x[sel], y[sel])
+        if fit2 is not None and fit2.n >= cfg.min_line_points:
+            out.append(fit2)
+    return out

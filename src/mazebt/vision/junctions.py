@@ -1,0 +1,306 @@
+"""Junction analysis on the minimap: corridor walls, side openings, the way ahead, dead ends,
+open space, door candidates and the exit.
+
+Everything works in the minimap's aligned frame (x along the corridor the robot faces, y to its
+left; the robot at the origin) on whole-grid numpy operations; no loop runs over cells or beams.
+
+Measurements (the seed's a1..a8, made on the grid):
+
+- Corridor walls ``a1`` (left) and ``a2`` (right): the nearest row of occupied cells on each side
+  that is at least ``wall_min_m`` long within the wall window; refined to the median y of the hits
+  on it.
+- A side opening: columns x where the box (``box_depth_m`` deep, starting ``mouth_offset_m``
+  beyond the wall line) holds no occupied cell and at least one seen-free one, with nothing
+  occupied between the robot's line and the mouth. A run of such columns at least ``box_along_m``
+  long is an opening ``[x_near, x_far]``: the robot's box fits into the side path.
+- The way ahead: per grid row (fixed y), the first non-free cell along x from a start line; a
+  window of rows as wide as the box gives the free length ``F`` that the box can travel. The front
+  of a junction is open when ``F >= x_far + front_min_m``.
+- Open space: a free square wider than any corridor (summed-area table over the grid).
+- Door candidate: a dead end whose end is ``end_wall_min_m..end_wall_max_m`` wide with side walls
+  (occupied cells) over at least ``side_wall_min_m`` before the end wall.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mazebt.vision.config import DoorConfig, JunctionConfig
+from mazebt.vision.minimap import FREE, OCCUPIED, Minimap
+from mazebt.vision.perception import Corner, Junction, JunctionKind, Opening
+
+
+@dataclass(frozen=True)
+class Run:
+    """A side opening along x [m] on one side."""
+
+    side: Opening
+    x_near: float
+    x_far: float
+    lateral: float  # distance from the robot's line to the wall line at the mouth [m]
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """The measurements behind a :class:`Junction` (kept for plots and the centring error).
+
+    Args:
+        wall_left, wall_right: lateral distances to the corridor walls a1, a2 [m] (None: none).
+        runs: all side openings seen.
+        front_m: how far the box can travel straight ahead from the robot [m].
+        junction: the result.
+        door_candidate: the dead end may be a door.
+        end_width_m: width at a dead end's end wall [m] (None when not a dead end).
+    """
+
+    wall_left: float | None
+    wall_right: float | None
+    runs: tuple[Run, ...]
+    front_m: float
+    junction: Junction
+    door_candidate: bool
+    end_width_m: float | None = None
+
+
+def corridor_walls(mm: Minimap, cfg: JunctionConfig) -> tuple[float | None, float | None]:
+    """Lateral distances (both >= 0) to the left and right corridor walls, or None."""
+    g = mm.grid
+    cell = mm.cell
+    i_lo, i_hi = mm.ix(cfg.wall_window_m[0]), mm.ix(cfg.wall_window_m[1])
+    occ = g[i_lo:i_hi + 1] == OCCUPIED
+    counts = occ.sum(axis=0)                      # occupied cells per column j (fixed y)
+    need = max(2, int(math.ceil(cfg.wall_min_m / cell)))
+    lim = int(math.ceil((cfg.max_corridor_m + 0.1) / cell))
+    out: list[float | None] = []
+    for sign in (1, -1):
+        js = mm.j0 + sign * np.arange(1, lim + 1)
+        js = js[(js >= 0) & (js < g.shape[1])]
+        strong = np.flatnonzero(counts[js] >= need)
+        if len(strong) == 0:
+            out.append(None)
+            continue
+        # The wall's cells spread over neighbouring rows with noise: take the strongest row among
+        # the first strong one and the next two, then the median of the hits near it.
+        first = strong[0]
+        cand = js[first:first + 3]
+        j = int(cand[np.argmax(counts[cand])])
+        yw = (j - mm.j0) * cell
+        x_lo, x_hi = cfg.wall_window_m
+        sel = (np.abs(mm.hy - yw) <= 1.5 * cell) & (mm.hx >= x_lo) & (mm.hx <= x_hi)
+        y = float(np.median(mm.hy[sel])) if sel.any() else yw
+        out.append(abs(y))
+    return out[0], out[1]
+
+
+def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfig) -> list[Run]:
+    """Openings on one side where the box fits (see the module docstring)."""
+    g = mm.grid
+    cell = mm.cell
+    sign = 1 if side is Opening.LEFT else -1
+    base = wall if wall is not None else cfg.box_along_m / 2 + cell  # no wall: from the body
+    y_m = base + cfg.mouth_offset_m
+    y_d = y_m + cfg.box_depth_m
+    jm = int(round(y_m / cell))
+    jd = int(round(y_d / cell))
+    if mm.j0 + sign * jd < 0 or mm.j0 + sign * jd >= g.shape[1]:
+        return []
+    jb = max(1, int(round((base + cell) / cell)))   # first row clear beyond the wall line
+    if sign > 0:
+        box = g[:, mm.j0 + jm:mm.j0 + jd + 1]
+        between = g[:, mm.j0 + 1:mm.j0 + jm]
+        beyond = g[:, mm.j0 + jb:mm.j0 + jd + 1]
+    else:
+        box = g[:, mm.j0 - jd:mm.j0 - jm + 1]
+        between = g[:, mm.j0 - jm + 1:mm.j0]
+        beyond = g[:, mm.j0 - jd:mm.j0 - jb + 1]
+    # A column may hold the box when nothing in it (or between the robot and it) is occupied;
+    # it is seen open when a beam went through the wall line there (a free cell beyond it). Far
+    # or shadowed parts of an opening are unknown rather than free, so a run of possible columns
+    # counts once enough of it is seen open.
+    possible = ~(box == OCCUPIED).any(axis=1) & ~(between == OCCUPIED).any(axis=1)
+    seen = possible & (beyond == FREE).any(axis=1)
+    need = int(math.ceil(cfg.box_along_m / cell - 1e-9))
+    need_seen = max(1, int(math.ceil(cfg.seen_min_m / cell - 1e-9)))
+    seen_sum = np.concatenate(([0], np.cumsum(seen)))
+    runs = []
+    for i_s, i_e in _runs(possible):
+        if i_e - i_s + 1 < need or seen_sum[i_e + 1] - seen_sum[i_s] < need_seen:
+            continue
+        x_near = (i_s - mm.i0) * cell - cell / 2
+        x_far = (i_e - mm.i0) * cell + cell / 2
+        runs.append(Run(side, x_near, x_far, base))
+    return runs
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) index pairs of the True runs of a 1-D mask."""
+    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    starts = np.flatnonzero(d == 1)
+    ends = np.flatnonzero(d == -1) - 1
+    return list(zip(starts.tolist(), ends.tolist()))
+
+
+def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
+               cfg: JunctionConfig) -> float:
+    """How far [m, from the robot] a band ``front_width_m`` wide runs free along +x from
+    ``x_start``.
+
+    Only windows of rows whose centre lies in [y_lo, y_hi] count. Unknown cells block.
+    """
+    g = mm.grid
+    cell = mm.cell
+    i_s = mm.ix(max(x_start, 0.0))
+    blocked = g[i_s:] != FREE
+    nx = blocked.shape[0]
+    first = np.where(blocked.any(axis=0), blocked.argmax(axis=0), nx)  # per column j
+    w = int(math.ceil(cfg.front_width_m / cell - 1e-9))
+    if w > len(first):
+        return 0.0
+    win = np.lib.stride_tricks.sliding_window_view(first, w).min(axis=1)
+    centres = (np.arange(len(win)) + (w - 1) / 2 - mm.j0) * cell
+    allowed = (centres >= y_lo) & (centres <= y_hi)
+    if not allowed.any():
+        return 0.0
+    best = int(win[allowed].max())
+    if best >= nx:
+        return math.inf  # free to the grid's edge
+    return (i_s - mm.i0 + best) * cell - cell / 2
+
+
+def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
+    """Distance to the nearest free square wider than any corridor, ahead and across the
+    robot's line (None when there is none within reach)."""
+    g = mm.grid
+    cell = mm.cell
+    s = int(math.ceil(cfg.open_space_m / cell))
+    nx, ny = g.shape
+    if s > nx or s > ny:
+        return None
+    free = np.zeros((nx + 1, ny + 1), dtype=np.int32)
+    occ = np.zeros((nx + 1, ny + 1), dtype=np.int32)
+    free[1:, 1:] = (g == FREE).cumsum(0).cumsum(1)
+    occ[1:, 1:] = (g == OCCUPIED).cumsum(0).cumsum(1)
+
+    def box_sum(t: np.ndarray) -> np.ndarray:
+        return t[s:, s:] - t[:-s, s:] - t[s:, :-s] + t[:-s, :-s]   # (nx-s+1, ny-s+1)
+
+    fs, os_ = box_sum(free), box_sum(occ)
+    ok = (os_ == 0) & (fs >= cfg.open_space_free_fraction * s * s)
+    i_lo = mm.ix(-cfg.box_depth_m)
+    i_hi = min(mm.ix(cfg.reach_m), ok.shape[0] - 1)
+    j_lo, j_hi = max(mm.j0 - s + 1, 0), min(mm.j0, ok.shape[1] - 1)
+    sub = ok[i_lo:i_hi + 1, j_lo:j_hi + 1]
+    rows = np.flatnonzero(sub.any(axis=1))
+    if len(rows) == 0:
+        return None
+    return max(0.0, (i_lo + int(rows[0]) - mm.i0) * cell - cell / 2)
+
+
+def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
+    """The nearest decision point beside or ahead of the robot within reach.
+
+    Args:
+        mm: the world-aligned minimap.
+        cfg: junction settings; door: door-candidate settings.
+
+    Returns:
+        The :class:`Analysis` with its :class:`Junction` (kind, openings relative to the robot's
+        heading, distance_m, corner dimensions).
+    """
+    a1, a2 = corridor_walls(mm, cfg)
+    runs = side_runs(mm, a1, Opening.LEFT, cfg) + side_runs(mm, a2, Opening.RIGHT, cfg)
+    # Beside (the robot's centre not yet past the far edge) or ahead within reach.
+    runs = [r for r in runs if r.x_far >= 0.0 and r.x_near <= cfg.reach_m]
+    lat = cfg.max_corridor_m / 2
+    y_hi = (a1 if a1 is not None else lat) + cfg.mouth_offset_m
+    y_lo = -(a2 if a2 is not None else lat) - cfg.mouth_offset_m
+    front0 = front_free(mm, 0.0, y_lo, y_hi, cfg)
+    runs = [r for r in runs if r.x_near < front0]
+    d_open = open_space(mm, cfg)
+
+    group = _nearest_group(runs, cfg.group_gap_m)
+    d_group = max(0.0, min(r.x_near for r in group)) if group else math.inf
+    if d_open is not None and d_open <= d_group:
+        openings = set()
+        if front0 >= cfg.open_space_m / 2:
+            openings.add(Opening.FRONT)
+        openings |= {r.side for r in runs if r.x_near <= cfg.open_space_m / 2}
+        j = Junction(JunctionKind.OPEN_SPACE, frozenset(openings), round(d_open, 3))
+        return Analysis(a1, a2, tuple(runs), front0, j, False)
+    if group:
+        x_near = min(r.x_near for r in group)
+        x_far = max(r.x_far for r in group)
+        front = front_free(mm, x_near, y_lo, y_hi, cfg)
+        openings = {r.side for r in group}
+        if front >= x_far + cfg.front_min_m:
+            openings.add(Opening.FRONT)
+        corners = []
+        for side in (Opening.LEFT, Opening.RIGHT):
+            rs = [r for r in group if r.side is side]
+            if rs:
+                r = min(rs, key=lambda q: q.x_near)
+                corners.append((side, Corner(round(r.x_near, 3), round(r.x_far, 3),
+                                             round(r.x_far - r.x_near, 3), round(r.lateral, 3))))
+        j = Junction(JunctionKind.JUNCTION, frozenset(openings), round(d_group, 3),
+                     tuple(corners))
+        return Analysis(a1, a2, tuple(runs), front0, j, False)
+    if front0 - cfg.dead_end_stop_m <= cfg.reach_m:
+        dist = max(0.0, front0 - cfg.dead_end_stop_m)
+        width, is_door = _door(mm, front0, cfg, door)
+        j = Junction(JunctionKind.DEAD_END, frozenset(), round(dist, 3))
+        return Analysis(a1, a2, tuple(runs), front0, j, is_door, width)
+    j = Junction(JunctionKind.CORRIDOR, frozenset({Opening.FRONT}), 0.0)
+    return Analysis(a1, a2, tuple(runs), front0, j, False)
+
+
+def _nearest_group(runs: list[Run], gap: float) -> list[Run]:
+    """The runs (both sides) forming the nearest junction: overlapping or within ``gap``."""
+    if not runs:
+        return []
+    runs = sorted(runs, key=lambda r: r.x_near)
+    group = [runs[0]]
+    far = runs[0].x_far
+    for r in runs[1:]:
+        if r.x_near <= far + gap:
+            group.append(r)
+            far = max(far, r.x_far)
+        else:
+            break
+    return group
+
+
+def _door(mm: Minimap, front: float, cfg: JunctionConfig,
+          door: DoorConfig) -> tuple[float | None, bool]:
+    """End-wall width of a dead end and whether it may be a door (course rule sizes)."""
+    g = mm.grid
+    cell = mm.cell
+    if not math.isfinite(front):
+        return None, False
+    i_end = mm.ix(front - cell)
+    i_beg = mm.ix(front - door.side_wall_min_m)
+    if i_beg >= i_end:
+        return None, False
+    rows = g[i_beg:i_end + 1]                 # columns x just before the end wall
+    j0 = mm.j0
+    blocked = rows != FREE
+    left = blocked[:, j0 + 1:]
+    right = blocked[:, :j0][:, ::-1]
+    nl = np.where(left.any(axis=1), left.argmax(axis=1), -1)
+    nr = np.where(right.any(axis=1), right.argmax(axis=1), -1)
+    if (nl < 0).any() or (nr < 0).any():
+        return None, False
+    # The blocking cells must be walls (occupied), not merely unseen.
+    idx = np.arange(rows.shape[0])
+    wall_l = rows[idx, j0 + 1 + nl] == OCCUPIED
+    wall_r = rows[idx, j0 - 1 - nr] == OCCUPIED
+    # Width between the first blocked cells' centres, i.e. the wall lines.
+    widths = (nl + nr + 2) * cell
+    width = float(np.median(widths))
+    tol = door.tolerance_m
+    steady = float(widths.max() - widths.min()) <= 2 * tol
+    is_door = bool(wall_l.all() and wall_r.all() and steady
+                   and door.end_wall_min_m - tol <= width <= door.end_wall_max_m + tol)
+    return width, is_door

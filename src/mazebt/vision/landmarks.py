@@ -1,0 +1,135 @@
+"""Wall landmarks: the walls in view as lines ``p = x cos(alpha) + y sin(alpha)`` with end points.
+
+Two extractors, measured against each other in ``benchmarks/bench_vision.py`` (docs/vision.md):
+
+- ``split_merge``: the valid points in beam order are cut into chains at range jumps; a chain is
+  split recursively at the point farthest from the chord between its ends while that distance
+  exceeds ``split_m``; neighbouring pieces that are nearly collinear are merged; each piece is fit
+  by total least squares.
+- ``hough``: the lines at the compass's angles (``e_z + k W`` in the robot frame) are the p-peaks
+  of a histogram of ``p_i = x_i cos(alpha) + y_i sin(alpha)``; each peak's inliers are cut into
+  walls at gaps along the line and fit by total least squares.
+
+End points are the extreme supporting points projected onto the fitted line.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mazebt.vision.config import LandmarkConfig
+from mazebt.vision.lines import LineFit, fit_line
+from mazebt.vision.perception import WallLine
+from mazebt.vision.points import Beams
+
+
+def extract(beams: Beams, e_z: float | None, world_angle: float, cfg: LandmarkConfig,
+            method: str | None = None) -> tuple[WallLine, ...]:
+    """The walls in view (robot frame), longest first.
+
+    Args:
+        beams: the scan's beams and points.
+        e_z: compass angle [rad] (the hough method needs it; without it falls back to split-merge).
+        world_angle: W [rad].
+        cfg: landmark settings; ``method`` overrides ``cfg.method``.
+    """
+    method = method or cfg.method
+    if beams.count < cfg.min_points:
+        return ()
+    if method == "hough" and e_z is not None:
+        fits = _hough(beams, e_z, world_angle, cfg)
+    else:
+        fits = _split_merge(beams, cfg)
+    fits = [f for f in fits if f.n >= cfg.min_points and f.length >= cfg.min_length_m]
+    fits.sort(key=lambda f: -f.length)
+    return tuple(_wall(f) for f in fits[:cfg.max_lines])
+
+
+def _wall(f: LineFit) -> WallLine:
+    sx, sy = f.point(f.t_min)
+    ex, ey = f.point(f.t_max)
+    return WallLine(f.alpha, f.p, (round(sx, 4), round(sy, 4)), (round(ex, 4), round(ey, 4)),
+                    f.n, max(f.sigma_alpha, 1e-4), max(f.sigma_p, 1e-4))
+
+
+def _chains(beams: Beams, cfg: LandmarkConfig) -> list[np.ndarray]:
+    """Index arrays (into the point list) of points that may lie on one wall."""
+    idx = np.flatnonzero(beams.hit)
+    if len(idx) < 2:
+        return []
+    r = np.hypot(beams.x, beams.y)
+    jump = np.hypot(np.diff(beams.x), np.diff(beams.y))
+    gap_beams = np.diff(idx)
+    brk = (jump > cfg.break_m + 0.03 * r[1:]) | (gap_beams > 4)
+    cuts = np.flatnonzero(brk) + 1
+    return [c for c in np.split(np.arange(len(idx)), cuts) if len(c) >= cfg.min_points]
+
+
+def _split_merge(beams: Beams, cfg: LandmarkConfig) -> list[LineFit]:
+    x, y = beams.x, beams.y
+    pieces: list[tuple[int, int]] = []
+    for chain in _chains(beams, cfg):
+        stack = [(int(chain[0]), int(chain[-1]))]
+        while stack:
+            s, e = stack.pop()
+            if e - s + 1 < cfg.min_points:
+                continue
+            dx, dy = x[e] - x[s], y[e] - y[s]
+            norm = math.hypot(dx, dy)
+            if norm < 1e-9:
+                continue
+            # Distance of every point of the piece to the chord through its end points.
+            d = np.abs((x[s:e + 1] - x[s]) * dy - (y[s:e + 1] - y[s]) * dx) / norm
+            k = int(d.argmax())
+            if d[k] > cfg.split_m and 0 < k < e - s:
+                stack.append((s + k, e))
+                stack.append((s, s + k))
+            else:
+                pieces.append((s, e))
+    pieces.sort()
+    fits = [(s, e, fit_line(x[s:e + 1], y[s:e + 1])) for s, e in pieces]
+    fits = [(s, e, f) for s, e, f in fits if f is not None]
+    # Merge neighbours that are nearly the same line (a split caused by noise).
+    merged: list[tuple[int, int, LineFit]] = []
+    tol_a = math.radians(cfg.merge_deg)
+    for s, e, f in fits:
+        if merged:
+            ps, pe, pf = merged[-1]
+            da = abs(math.remainder(f.alpha - pf.alpha, 2 * math.pi))
+            if s <= pe + 5 and da < tol_a and abs(f.p - pf.p) < cfg.merge_m:
+                g = fit_line(x[ps:e + 1], y[ps:e + 1])
+                if g is not None and g.rms < cfg.split_m:
+                    merged[-1] = (ps, e, g)
+                    continue
+        merged.append((s, e, f))
+    return [f for _, _, f in merged]
+
+
+def _hough(beams: Beams, e_z: float, w: float, cfg: LandmarkConfig) -> list[LineFit]:
+    x, y = beams.x, beams.y
+    out: list[LineFit] = []
+    step, inlier = 0.03, 0.04
+    for k in range(max(1, int(round(math.pi / w)))):
+        a = e_z + k * w
+        c, s = math.cos(a), math.sin(a)
+        p = x * c + y * s
+        t = y * c - x * s
+        lo = float(p.min())
+        hist = np.bincount(np.rint((p - lo) / step).astype(np.int64))
+        padded = np.concatenate(([0], hist, [0]))
+        peaks = np.flatnonzero((hist >= padded[:-2]) & (hist > padded[2:])
+                               & (hist >= cfg.min_points))
+        for j in peaks:
+            pc = lo + j * step
+            sel = np.flatnonzero(np.abs(p - pc) < inlier)
+            order = sel[np.argsort(t[sel])]
+            ts = t[order]
+            cuts = np.flatnonzero(np.diff(ts) > cfg.hough_gap_m) + 1
+            for part in np.split(order, cuts):
+                if len(part) >= cfg.min_points:
+                    f = fit_line(x[part], y[part])
+                    if f is not None:
+                        out.append(f)
+    return out

@@ -1,0 +1,72 @@
+"""``perceive(scan, config) -> Perception``: all vision steps for one scan, in order.
+
+1. beams and points (dropouts filled), 2. compass e_z, 3. world-aligned minimap,
+4. junction analysis (walls, openings, front, dead end, open space, door), 5. centring e_y,
+6. exit, 7. wall landmarks. The supervisor calls this once per 10 Hz tick.
+Degenerate scans (no valid beam, NaN or inf everywhere, too few points) give quality flags and a
+conservative record, never an exception.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mazebt.robot.messages import LaserScan
+from mazebt.vision.centring import centre_error, is_exit
+from mazebt.vision.compass import compass
+from mazebt.vision.config import VisionConfig, load_vision_config
+from mazebt.vision.junctions import Analysis, analyse
+from mazebt.vision.landmarks import extract
+from mazebt.vision.minimap import Minimap, build_minimap
+from mazebt.vision.perception import Junction, JunctionKind, Perception, Quality
+from mazebt.vision.points import Beams, beams_from_scan
+
+
+def perceive(scan: LaserScan, config: VisionConfig | None = None) -> Perception:
+    """What laser vision makes of one scan (see :class:`~mazebt.vision.perception.Perception`).
+
+    Args:
+        scan: the laser scan.
+        config: vision settings (the packaged defaults when None).
+
+    Returns:
+        The immutable perception record.
+    """
+    return perceive_detailed(scan, config)[0]
+
+
+def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
+                      ) -> tuple[Perception, Minimap | None, Analysis | None]:
+    """:func:`perceive` plus its intermediate minimap and junction analysis (for plots)."""
+    cfg = config or load_vision_config()
+    beams = beams_from_scan(scan, cfg.scan)
+    min_range = float(np.hypot(beams.x, beams.y).min()) if beams.count else math.inf
+    flags: set[Quality] = set()
+    if is_exit(beams, cfg.exit):
+        if beams.count == 0:
+            flags.add(Quality.NO_VALID_BEAMS)
+        flags.add(Quality.NO_CORRIDOR)
+        return Perception(scan.stamp, None, None, Junction(JunctionKind.EXIT), False, (),
+                          frozenset(flags), min_range), None, None
+    if beams.count < cfg.scan.min_points:
+        # Blinded or broken laser: no decision point can be trusted; report a dead end so that
+        # nothing drives ahead on it, and say why.
+        flags.add(Quality.NO_VALID_BEAMS if beams.count == 0 else Quality.TOO_FEW_POINTS)
+        flags |= {Quality.NO_STRONG_LINE, Quality.NO_CORRIDOR}
+        return Perception(scan.stamp, None, None, Junction(JunctionKind.DEAD_END), False, (),
+                          frozenset(flags), min_range), None, None
+    comp = compass(beams.x, beams.y, cfg.compass)
+    flags |= comp.flags
+    e_z = comp.misalignment
+    mm = build_minimap(beams, e_z if e_z is not None else 0.0, cfg.minimap)
+    an = analyse(mm, cfg.junction, cfg.door)
+    e_y = centre_error(mm, an.wall_left, an.wall_right, cfg.centring)
+    if e_y is None:
+        flags.add(Quality.NO_CORRIDOR)
+    w = math.radians(cfg.compass.world_angle_deg)
+    lines = extract(beams, e_z, w, cfg.landmarks)
+    p = Perception(scan.stamp, e_z, e_y, an.junction, an.door_candidate, lines,
+                   frozenset(flags), min_range, mm.grid, mm.cell)
+    return p, mm, an

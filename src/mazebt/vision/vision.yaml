@@ -1,0 +1,73 @@
+# Laser-vision parameters (defaults). Copy this file and pass it to load_vision_config() to change
+# them. Lengths in metres, angles in degrees (converted to radians when loaded).
+
+scan:
+  dropout_neighbours: 2     # an invalid beam with a valid one within this many beams is a dropout:
+                            # it is filled with its nearest valid neighbours' smaller range
+  min_points: 20            # fewer valid points than this: TOO_FEW_POINTS, nothing is analysed
+
+compass:
+  world_angle_deg: 90.0     # walls cross at multiples of this angle
+  trust_half_m: 2.5         # half side of the robot-aligned square whose points vote
+  angle_step_deg: 2.0       # Hough resolution in alpha (the peak is refined by a line fit)
+  vote_stride: 3            # every n-th point votes (the coarse peak needs no more; fits use all)
+  p_step_m: 0.03            # Hough resolution in p
+  min_points: 30            # fewer points in the trust area: TOO_FEW_POINTS
+  min_line_points: 25       # the strongest Hough cell needs this many votes, else NO_STRONG_LINE
+  inlier_m: 0.04            # points this close to a peak line refine it (total least squares)
+  max_lines: 4              # lines averaged in the refinement
+  large_misalignment_deg: 25.0  # |e_z| above this: LARGE_MISALIGNMENT (folding becomes ambiguous)
+
+minimap:
+  cell_m: 0.05              # x-y accuracy of the world-aligned grid
+  behind_m: 1.0             # grid extent behind the robot
+  ahead_m: 2.5              # grid extent ahead of the robot
+  half_width_m: 2.5         # grid extent to each side
+  free_margin_m: 0.04       # a cell is free when its centre is this much short of the beam's hit
+
+junction:
+  # The box that must fit into a side path: the footprint is 0.2 m (x) by 0.4 m (y); turning
+  # into a side path puts the robot's 0.4 m side along the mouth. 0.35 m is that width less one
+  # minimap cell of quantisation; 0.20 m is the robot's length (the depth it needs beyond the wall).
+  # null: derive both from the robot configuration's footprint the same way.
+  box_along_m: 0.35         # opening width along the corridor that the box needs
+  box_depth_m: 0.20         # depth into the side path beyond the corridor wall
+  reach_m: 1.5              # decision points farther ahead than this are not reported
+  wall_min_m: 0.25          # a row of occupied cells this long beside the robot is a corridor wall
+  wall_window_m: [-0.6, 1.8]  # x range (aligned frame) where corridor walls are looked for
+  mouth_offset_m: 0.10      # the box starts this far beyond the wall line (clear of its noise)
+  seen_min_m: 0.10          # of an opening's columns (nothing occupied), this much must be seen
+                            # free beyond the mouth (the rest may be shadowed or too far to see)
+  front_min_m: 0.40         # the way ahead is open when the box runs free this far past a junction
+  front_width_m: 0.25       # width of the band tested ahead: less than the robot's 0.4 m, since the
+                            # noisy walls of a 0.5 m corridor leave only ~0.3 m of seen-free cells
+  group_gap_m: 0.30         # left and right openings this close along x form one junction
+  max_corridor_m: 1.5       # the widest corridor (course rules)
+  open_space_m: 1.7         # a free square of this side (wider than any corridor) is open space
+  open_space_free_fraction: 0.9  # fraction of the square that must be seen free (none occupied)
+  dead_end_stop_m: 0.30     # a dead end's decision point is this far short of its end wall
+
+door:
+  end_wall_min_m: 0.5       # course rule: a door's end wall is 0.5 to 1.5 m long
+  end_wall_max_m: 1.5
+  side_wall_min_m: 0.3      # course rule: side walls of at least 0.3 m
+  tolerance_m: 0.1          # measurement tolerance on those lengths
+
+exit:
+  range_m: 2.5              # returns nearer than this count as "something around"
+  max_fraction: 0.03        # at most this fraction of beams may return nearer: the robot is out
+
+centring:
+  window_m: [0.0, 1.0]      # x range ahead whose wall points give the left and right bounds
+  band_m: 0.06              # points this close to a wall's line count for it
+
+landmarks:
+  method: split_merge       # split_merge or hough (see docs/vision.md for the measurements)
+  min_points: 12            # a wall needs this many supporting points
+  min_length_m: 0.20        # and this extent
+  split_m: 0.03             # split a chain where a point is farther than this from the chord
+  break_m: 0.15             # a range jump larger than this (plus 3 % of range) breaks a chain
+  merge_deg: 3.0            # neighbours this close in angle and ...
+  merge_m: 0.04             # ... offset are merged
+  hough_gap_m: 0.20         # hough: gaps longer than this split a line into walls
+  max_lines: 16
