@@ -113,3 +113,63 @@ def test_enum_parameters_are_written_by_value(tmp_path, monkeypatch):
     loaded = load_tree(path)
     assert loaded.tree.params == {"side": "right"}
     assert Pick(**loaded.tree.params).p.side is Side.RIGHT
+
+
+# -- property: any valid spec round trips ------------------------------------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_text = st.text(st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")), min_size=1, max_size=30)
+_keys = st.from_regex(r"[a-z_][a-z0-9_]{0,6}(/[a-z_][a-z0-9_]{0,6})?", fullmatch=True)
+_scalars = st.one_of(st.booleans(), st.integers(-10**6, 10**6), _text,
+                     st.floats(allow_nan=False, allow_infinity=False, width=32), st.none())
+_values = st.recursive(_scalars, lambda inner: st.one_of(st.lists(inner, max_size=3),
+                                                         st.dictionaries(_keys, inner, max_size=3)), max_leaves=6)
+
+
+def _leaves():
+    return st.one_of(
+        st.builds(lambda t: LeafNode(type=t), st.sampled_from(["succeed", "fail", "running"])),
+        st.builds(lambda n, r: LeafNode(type="wait_ticks", params={"ticks": n, "result": r}),
+                  st.integers(0, 100), st.sampled_from(["success", "failure"])),
+        st.builds(lambda v, k: LeafNode(type="set_blackboard", params={"value": v}, remap={"value": k}),
+                  _values, _keys),
+        st.builds(lambda v: LeafNode(type="blackboard_equals", params={"equals": v}), _values),
+    )
+
+
+def _named(children):
+    return tuple(
+        type(c)(**{**{f: getattr(c, f) for f in c.__dataclass_fields__ if f != "origin"}, "name": f"n{i}"})
+        for i, c in enumerate(children)
+    )
+
+
+def _nodes():
+    return st.recursive(
+        _leaves(),
+        lambda inner: st.one_of(
+            st.builds(lambda k, m, cs: CompositeNode(kind=k, memory=m, children=_named(cs)),
+                      st.sampled_from(["sequence", "selector"]), st.booleans(),
+                      st.lists(inner, min_size=1, max_size=3)),
+            st.builds(lambda cs, s: CompositeNode(kind="parallel", policy="success_on_all", synchronise=s,
+                                                  children=_named(cs)),
+                      st.lists(inner, min_size=1, max_size=3), st.one_of(st.none(), st.booleans())),
+            st.builds(lambda c, n: DecoratorNode(type="retry", args={"num_failures": n}, child=c),
+                      inner, st.integers(1, 9)),
+            st.builds(lambda c, d: DecoratorNode(type="timeout", args={"duration": d}, child=c),
+                      inner, st.floats(0, 1e6, allow_nan=False)),
+            st.builds(lambda c: DecoratorNode(type="inverter", child=c), inner),
+        ),
+        max_leaves=8,
+    )
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(tree=_nodes(), description=st.one_of(st.none(), _text))
+def test_any_valid_spec_round_trips(tree, description, tmp_path):
+    spec = TreeSpec(tree=tree, description=description)
+    path = tmp_path / "t.yaml"
+    path.write_text(write_tree(spec), encoding="utf-8")
+    assert load_tree(path) == spec

@@ -132,6 +132,10 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.write(text)
         return 0
     path = Path(args.output)
+    if path == DEFAULT_PATH and not (DEFAULT_PATH.parents[1] / "pyproject.toml").exists():
+        print("mazebt is not installed from a source checkout: give -o PATH (or -o - for stdout)",
+              file=sys.stderr)
+        return 2
     if args.check:
         current = path.read_text(encoding="utf-8") if path.exists() else ""
         if current != text:

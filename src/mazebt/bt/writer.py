@@ -105,7 +105,7 @@ def spec_data(spec: TreeSpec, base_dir: str | Path | None = None) -> dict[str, A
             file somewhere else than the original); otherwise they are kept as written.
     """
     out: dict[str, Any] = {}
-    if spec.description:
+    if spec.description is not None:
         out["description"] = spec.description
     if spec.includes:
         paths = []
