@@ -165,3 +165,41 @@ def test_no_dropouts_by_default_and_noise_never_below_range_min():
     hit = np.isfinite(sc.ranges)
     assert np.all(sc.ranges[hit] >= SPEC.range_min)
     assert not np.any(sc.ranges == 0.0)
+
+
+def _brute_force_ranges(segs, x, y, angles, max_range):
+    """Per beam and segment: solve p + t u = a + s (b - a) with t >= 0 and 0 <= s <= 1."""
+    ux, uy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    ax, ay = segs[:, 0] - x, segs[:, 1] - y
+    ex, ey = segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
+    den = ux * ey - uy * ex  # cross(u, e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (ax * ey - ay * ex) / den   # cross(a, e) / cross(u, e)
+        s = (ax * uy - ay * ux) / den   # cross(a, u) / cross(u, e)
+    ok = (np.abs(den) > 1e-12) & (t >= 0) & (s >= -1e-12) & (s <= 1 + 1e-12)
+    t = np.where(ok, t, np.inf).min(axis=1)
+    t[t > max_range] = np.inf
+    return t
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_ranges_match_brute_force_among_random_walls(seed):
+    """Random walls around the robot (many crossing behind it and the +-2 rad edges)."""
+    rng = np.random.default_rng(seed)
+    n = 40
+    mid = rng.uniform(-6.0, 6.0, (n, 2))
+    ang = rng.uniform(0.0, math.pi, n)
+    half = rng.uniform(0.05, 3.0, n)[:, None]
+    d = np.column_stack((np.cos(ang), np.sin(ang))) * half
+    segs = np.column_stack((mid - d, mid + d))
+    x, y, th = rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-math.pi, math.pi)
+    # Keep only walls clear of the robot, so the world is valid.
+    from mazebt.simulator.geometry import rectangle_clearance
+
+    keep = [s for s in segs if rectangle_clearance(s[None, :], (x, y, th), 0.1, 0.2, 1.0) > 0]
+    w = world([[[a, b], [c, e]] for a, b, c, e in keep], start=(x, y, th))
+    sc = sim(w).scan()
+    expected = _brute_force_ranges(np.array(keep), x, y, th + sc.angles, SPEC.range_max)
+    assert np.array_equal(np.isinf(sc.ranges), np.isinf(expected))
+    fin = np.isfinite(expected)
+    assert np.max(np.abs(sc.ranges[fin] - expected[fin]), initial=0.0) < 1e-9

@@ -411,3 +411,21 @@ def test_different_seed_different_noise_same_truth():
 def test_far_wall_helper_is_really_out_of_the_way():
     s = sim(world([FAR_WALL]))
     assert s.clearance == 1.0 and np.isinf(s.scan().ranges).all()
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_clearance_matches_shapely_distance(seed):
+    """The collision kernel against shapely's exact polygon-to-segment distance."""
+    from shapely.geometry import LineString
+
+    from mazebt.simulator.geometry import footprint_polygon, rectangle_clearance
+
+    rng = np.random.default_rng(100 + seed)
+    fp = load_robot_config().footprint
+    for _ in range(200):
+        pose = (rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-math.pi, math.pi))
+        a = rng.uniform(-1.5, 1.5, 2)
+        b = a + rng.uniform(-1.0, 1.0, 2)
+        got = rectangle_clearance(np.array([[*a, *b]]), pose, fp.length / 2, fp.width / 2, 1.0)
+        exact = footprint_polygon(fp, pose).distance(LineString([a, b]))
+        assert got == pytest.approx(min(exact, 1.0), abs=1e-9)
