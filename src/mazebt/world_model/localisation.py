@@ -448,8 +448,8 @@ class Localiser:
         extended from the posterior. A landmark that matches no wall but lies near one (in angle,
         offset and extent) is doubtful and only rejected: founding a wall from it would put a
         slightly rotated duplicate in the map, which then competes with the original. When every
-        landmark has been doubtful for ``relock_after_ticks`` ticks the estimate has left the
-        gates: the covariance is inflated so they open again.
+        tick has had at least as many doubtful landmarks as matching ones for ``relock_after_ticks``
+        ticks, the estimate has left the gates: the covariance is inflated so they open again.
 
         Args:
             landmarks: walls seen in the current scan (robot frame).
@@ -491,8 +491,8 @@ class Localiser:
                 added += 1
             else:
                 rejected += 1
-        # lost: only doubtful landmarks for a while -> open the gates again
-        self._lost = self._lost + 1 if associated == 0 and doubtful > 0 else 0
+        # lost: as many doubtful landmarks as matching ones for a while -> open the gates again
+        self._lost = self._lost + 1 if doubtful > 0 and doubtful >= associated else 0
         if self._lost >= mc.relock_after_ticks:
             self._ekf.P = self._ekf.P + np.diag([mc.relock_sigma_xy ** 2, mc.relock_sigma_xy ** 2,
                                                  mc.relock_sigma_theta ** 2])

@@ -24,7 +24,7 @@ measurement:
   sigma_scale: 1.5         # landmark sigmas are multiplied by this (a fit's own is ~25 % optimistic)
   min_length_m: 0.2        # shorter observed extents are not used at all
   update_gate_chi2: 13.8   # innovation gate at update time (chi^2, 2 dof, 99.9 %)
-  relock_after_ticks: 5    # this many ticks with only doubtful landmarks: the estimate is lost...
+  relock_after_ticks: 5    # this many ticks with doubtful landmarks >= matching ones: lost...
   relock_sigma_xy: 0.05    # ...and this much position uncertainty is added [m]
   relock_sigma_theta: 0.02 # ...and heading uncertainty [rad]
 

@@ -1,0 +1,237 @@
+"""EKF localiser: measurement model, filter consistency (NEES), degenerate input, config loading."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from _landmarks import seen
+from mazebt.errors import UserError
+from mazebt.robot.messages import Odometry
+from mazebt.vision.perception import WallLine
+from mazebt.world_model import localisation as loc
+from mazebt.world_model.frames import compose
+from mazebt.world_model.motion_model import odometry_increment, wrap_angle
+from mazebt.world_model.wall_map import WallMap
+
+CFG = loc.load_localisation_config()
+# a corridor along x: left and right walls, a far end wall and a back wall
+CORRIDOR = [((-1.0, 0.5), (14.0, 0.5)), ((-1.0, -0.5), (14.0, -0.5)),
+            ((14.0, -0.5), (14.0, 0.5)), ((-1.0, -0.5), (-1.0, 0.5))]
+
+
+def fd_jacobian(fun, v, eps=1e-6):
+    cols = []
+    for e in np.eye(len(v)) * eps:
+        d = fun(v + e) - fun(v - e)
+        d[0] = wrap_angle(d[0])
+        cols.append(d / (2 * eps))
+    return np.column_stack(cols)
+
+
+# ---- measurement model -----------------------------------------------------------------------
+@pytest.mark.parametrize("flip", [False, True])
+@pytest.mark.parametrize("alpha_w, r_w", [(0.3, 2.0), (math.pi - 0.01, 1.5), (-2.0, -0.7)])
+def test_measurement_jacobians_match_finite_differences(alpha_w, r_w, flip):
+    x = np.array([0.4, -0.3, 1.1])
+    hx = lambda s: loc.h_line(s, alpha_w, r_w, flip).ravel()  # noqa: E731
+    assert np.allclose(loc.h_jacobian(x, alpha_w, r_w, flip), fd_jacobian(hx, x), atol=1e-6)
+    hw = lambda m: loc.h_line(x, m[0], m[1], flip).ravel()  # noqa: E731
+    assert np.allclose(loc.h_map_jacobian(x, alpha_w, flip),
+                       fd_jacobian(hw, np.array([alpha_w, r_w])), atol=1e-6)
+
+
+@pytest.mark.parametrize("pose", [(0.0, 0.0, 0.0), (3.0, 0.2, 0.5), (2.0, -0.1, 3.1),
+                                  (5.0, 0.0, -3.1)])
+def test_h_predicts_what_the_robot_sees_from_either_side(pose):
+    m = WallMap.from_segments(CFG.map, CORRIDOR)
+    for wall, seg in zip(m.walls, CORRIDOR):
+        z = seen(seg, pose)
+        flip = loc.seen_from_behind(np.array(pose), wall.alpha, wall.r)
+        h = loc.h_line(np.array(pose), wall.alpha, wall.r, flip).ravel()
+        assert h[1] >= 0.0
+        assert wrap_angle(h[0] - z.alpha) == pytest.approx(0.0, abs=1e-9)
+        assert h[1] == pytest.approx(z.p, abs=1e-9)
+
+
+def test_residual_wraps_the_angle():
+    y = loc.residual(np.array([[math.pi - 0.01], [1.0]]), np.array([[-math.pi + 0.01], [0.9]]))
+    assert y.ravel() == pytest.approx([-0.02, 0.1])
+    y = loc.residual(np.array([-math.pi + 0.01, 1.0]), np.array([math.pi - 0.01, 1.0]))
+    assert y == pytest.approx([0.02, 0.0])
+
+
+# ---- consistency -----------------------------------------------------------------------------
+def visible(pose):
+    """The corridor walls in the laser's field (-2..2 rad) from a pose, as landmarks."""
+    out = []
+    for seg in CORRIDOR:
+        mid = np.mean(seg, axis=0)
+        bearing = wrap_angle(math.atan2(mid[1] - pose[1], mid[0] - pose[0]) - pose[2])
+        if abs(bearing) < 2.0 or np.hypot(*(mid - pose[:2])) < 2.0:
+            out.append(seg)
+    return out
+
+
+def simulate(localiser, rng, steps, step_m=0.05, bias=0.0, noise=True, sig=(0.002, 0.003),
+             landmarks=True):
+    """A straight run along the corridor; returns (true poses, estimates)."""
+    truth = np.array([0.0, 0.0, 0.0])
+    odom = (0.0, 0.0, 0.0)
+    localiser.step(Odometry(*odom, 0.0), [])
+    poses, ests = [], []
+    for k in range(steps):
+        d_true = np.array([step_m, 0.0, 0.002 * math.sin(0.1 * k)])
+        d_odo = d_true * np.array([1.0 + bias, 1.0, 1.0])
+        if noise:  # odometry noise exactly as the filter models it
+            d_odo = d_odo + rng.multivariate_normal(np.zeros(3), localiser.increment_noise(d_true))
+        truth = np.array(compose(tuple(truth), tuple(d_true)))
+        odom = compose(odom, tuple(d_odo))
+        obs = [seen(s, tuple(truth), *sig, rng=rng) for s in visible(truth)] if landmarks else []
+        est = localiser.step(Odometry(*odom, 0.1 * (k + 1)), obs)
+        poses.append(truth)
+        ests.append(est)
+    return np.array(poses), ests
+
+
+def test_nees_of_a_straight_run_is_inside_its_chi_square_bounds():
+    cfg = dataclasses.replace(CFG, measurement=dataclasses.replace(CFG.measurement,
+                                                                   sigma_scale=1.0))
+    rng = np.random.default_rng(7)
+    runs, steps = 25, 60
+    nees = np.zeros((runs, steps))
+    for i in range(runs):
+        L = loc.Localiser(cfg, wall_map=WallMap.from_segments(cfg.map, CORRIDOR), learn_map=False)
+        truth, ests = simulate(L, rng, steps)
+        for k, (t, e) in enumerate(zip(truth, ests)):
+            err = np.array(e.pose) - t
+            err[2] = wrap_angle(err[2])
+            nees[i, k] = err @ np.linalg.solve(e.covariance, err)
+    mean = nees.mean(axis=0)
+    lo, hi = chi2.ppf([0.025, 0.975], 3 * runs) / runs
+    inside = np.mean((mean >= lo) & (mean <= hi))
+    assert inside >= 0.85, f"only {inside:.0%} of steps inside [{lo:.2f}, {hi:.2f}]"
+    overall_lo, overall_hi = chi2.ppf([0.005, 0.995], 3 * runs * steps) / (runs * steps)
+    assert overall_lo <= nees.mean() <= overall_hi * 1.1
+
+
+def test_a_mapping_run_beats_biased_dead_reckoning():
+    L = loc.Localiser()
+    rng = np.random.default_rng(2)
+    truth, ests = simulate(L, rng, 120, bias=0.05)
+    err = [math.hypot(e.pose[0] - t[0], e.pose[1] - t[1]) for t, e in zip(truth, ests)]
+    assert max(err) < 0.05                        # dead reckoning is 0.3 m off by the end
+    assert len(L.wall_map) == len(CORRIDOR)       # no duplicates of the walls seen 120 times
+    assert sum(e.associated for e in ests[10:]) > 3 * 110
+
+
+# ---- degenerate input ------------------------------------------------------------------------
+def test_no_landmarks_is_dead_reckoning_with_growing_covariance():
+    L = loc.Localiser()
+    truth, ests = simulate(L, np.random.default_rng(1), 80, noise=False, landmarks=False)
+    assert ests[-1].pose == pytest.approx(tuple(truth[-1]), abs=1e-9)
+    assert np.trace(ests[-1].covariance) > np.trace(ests[0].covariance) > 0
+    assert len(L.wall_map) == 0
+
+
+def test_one_landmark_bounds_only_what_it_observes():
+    m = WallMap.from_segments(CFG.map, CORRIDOR[:1])       # only the left wall
+    L = loc.Localiser(wall_map=m, learn_map=False)
+    rng = np.random.default_rng(4)
+    truth = (0.0, 0.0, 0.0)
+    L.step(Odometry(0.0, 0.0, 0.0, 0.0), [])
+    odom = (0.0, 0.0, 0.0)
+    for k in range(100):
+        truth = compose(truth, (0.05, 0.0, 0.0))
+        odom = compose(odom, (0.05 * 1.05, 0.003, 0.002))   # biased along, sideways and in heading
+        est = L.step(Odometry(*odom, 0.1 * k), [seen(CORRIDOR[0], truth, rng=rng)])
+    sd = np.sqrt(np.diag(est.covariance))
+    assert abs(est.pose[1] - truth[1]) < 0.02 and abs(est.pose[2]) < 0.01   # observed
+    assert sd[0] > 5 * sd[1]                                               # along: not observed
+    assert np.all(np.isfinite(est.covariance))
+
+
+def test_invalid_observations_are_rejected_not_raised():
+    m = WallMap.from_segments(CFG.map, CORRIDOR)
+    L = loc.Localiser(wall_map=m, learn_map=True)
+    good = seen(CORRIDOR[0], (0.0, 0.0, 0.0))
+    bad = [dataclasses.replace(good, alpha=float("nan")), dataclasses.replace(good, p=float("inf")),
+           dataclasses.replace(good, p=-0.5), dataclasses.replace(good, start=(float("nan"), 0.0)),
+           dataclasses.replace(good, sigma_p=float("nan")),
+           WallLine(0.0, 1.0, (1.0, 0.0), (1.0, 0.01))]     # 1 cm long: too short to use
+    est = L.update(bad)
+    assert est.rejected == len(bad) and est.associated == 0 and len(L.wall_map) == len(CORRIDOR)
+    assert all(math.isfinite(v) for v in est.pose)
+    est = L.update(bad + [good])
+    assert est.associated == 1
+
+
+def test_zero_sigma_landmark_uses_the_floor():
+    L = loc.Localiser(wall_map=WallMap.from_segments(CFG.map, CORRIDOR), learn_map=False)
+    est = L.update([dataclasses.replace(seen(CORRIDOR[0], (0.0, 0.0, 0.0)), sigma_alpha=0.0,
+                                        sigma_p=0.0)])
+    assert est.associated == 1 and np.all(np.linalg.eigvalsh(est.covariance) > 0)
+
+
+def test_huge_odometry_jump_is_skipped_and_tracking_continues():
+    L = loc.Localiser(wall_map=WallMap.from_segments(CFG.map, CORRIDOR), learn_map=False)
+    L.step(Odometry(0.0, 0.0, 0.0, 0.0), [])
+    est = L.step(Odometry(50.0, -20.0, 2.0, 0.1), [])            # a glitch
+    assert est.odometry_skipped and est.pose == pytest.approx((0.0, 0.0, 0.0))
+    est = L.step(Odometry(float("nan"), 0.0, 0.0, 0.2), [])
+    assert not est.odometry_skipped or est.pose == pytest.approx((0.0, 0.0, 0.0))
+    # motion continues from the glitched baseline: 5 cm ahead along its heading is 5 cm ahead
+    est = L.step(Odometry(50.0 + 0.05 * math.cos(2.0), -20.0 + 0.05 * math.sin(2.0), 2.0, 0.3), [])
+    assert not est.odometry_skipped
+    assert est.pose == pytest.approx((0.05, 0.0, 0.0), abs=1e-9)
+    est = L.step(None, [seen(s, (0.05, 0.0, 0.0)) for s in CORRIDOR])
+    assert est.associated == 4 and est.pose == pytest.approx((0.05, 0.0, 0.0), abs=1e-3)
+
+
+def test_lost_estimate_relocks():
+    m = WallMap.from_segments(CFG.map, CORRIDOR)
+    L = loc.Localiser(wall_map=m, learn_map=False, pose=(2.0, 0.08, 0.0),
+                      covariance=np.diag([1e-6, 1e-6, 1e-6]))   # 8 cm off, but sure of itself
+    truth = (2.0, 0.0, 0.0)
+    for _ in range(30):
+        est = L.update([seen(s, truth) for s in CORRIDOR])
+    assert abs(est.pose[1]) < 0.01
+
+
+def test_wall_seen_from_behind_corrects_the_pose():
+    # the map holds y = 0.5 as seen from below; the robot is above it, 0.4 m away, believed 0.45
+    m = WallMap.from_segments(CFG.map, [((-1.0, 0.5), (4.0, 0.5))])
+    L = loc.Localiser(wall_map=m, learn_map=False, pose=(1.0, 0.95, 0.0),
+                      covariance=np.diag([0.05, 0.05, 0.01]) ** 2)
+    est = L.update([seen(((-1.0, 0.5), (4.0, 0.5)), (1.0, 0.9, 0.0))])
+    assert est.associated == 1 and est.pose[1] == pytest.approx(0.9, abs=0.005)
+
+
+def test_predict_velocity_matches_increment():
+    a, b = loc.Localiser(), loc.Localiser()
+    a.predict_velocity(np.array([0.4, 0.1, 0.3]), 0.1)
+    b.predict_increment(np.array([0.04, 0.01, 0.03]))
+    assert a.pose == pytest.approx(b.pose) and np.allclose(a.covariance, b.covariance)
+    assert not a.predict_velocity(np.array([0.4, 0.0, 0.0]), float("nan"))
+
+
+# ---- configuration ---------------------------------------------------------------------------
+def test_config_file_round_trip_and_errors(tmp_path):
+    text = loc.DEFAULT_PATH.read_text()
+    good = tmp_path / "loc.yaml"
+    good.write_text(text)
+    assert loc.load_localisation_config(good) == CFG
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("gate_chi2: 9.21", "gate_chi: 9.21")
+                   .replace("max_gap_m: 0.3", "max_gap_m: -1")
+                   .replace("learn: true", "learn: maybe"))
+    with pytest.raises(UserError) as exc:
+        loc.load_localisation_config(bad)
+    msg = str(exc.value)
+    assert "map.gate_chi" in msg and "did you mean 'gate_chi2'" in msg
+    assert "map.max_gap_m" in msg and "at least 0" in msg
+    assert "map.learn" in msg and "true or false" in msg
+    with pytest.raises(UserError, match="no such file"):
+        loc.load_localisation_config(tmp_path / "missing.yaml")
