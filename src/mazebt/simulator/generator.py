@@ -391,10 +391,11 @@ def _bfs(graph: dict[Cell, list[Cell]], start: Cell):
 
 
 def _rot(p, a: float):
+    # Rounded to 1 nm: short in the YAML, and shared corners stay shared.
     if a == 0.0:
-        return (round(p[0], 6), round(p[1], 6))
+        return (round(p[0], 9), round(p[1], 9))
     c, s = math.cos(a), math.sin(a)
-    return (round(c * p[0] - s * p[1], 6), round(s * p[0] + c * p[1], 6))
+    return (round(c * p[0] - s * p[1], 9), round(s * p[0] + c * p[1], 9))
 
 
 def _wrap(a: float) -> float:

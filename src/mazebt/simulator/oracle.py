@@ -243,7 +243,10 @@ def inflated_obstacles(segments, radius: float, quad_segs: int):
     if not segments:
         return Polygon()
     lines = shapely.linestrings(np.asarray(segments, dtype=float).reshape(-1, 2, 2))
-    return shapely.union_all(shapely.buffer(lines, radius, quad_segs=quad_segs))
+    union = shapely.union_all(shapely.buffer(lines, radius, quad_segs=quad_segs))
+    # Walls that almost meet (rounded coordinates of a rotated maze) leave micro-edges in the
+    # union; they would make the tangent test below meaningless, so drop them (10 um).
+    return union.simplify(1e-5, preserve_topology=True)
 
 
 def _convex_vertices(obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -273,8 +276,12 @@ def _convex_vertices(obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def shortest_path(segments, start: Point, goal: Polygon, radius: float,
-                  quad_segs: int = 2) -> tuple[float, list[Point]] | None:
+                  quad_segs: int = 2, prune: bool = True) -> tuple[float, list[Point]] | None:
     """Shortest path of a disc of ``radius`` from ``start`` into ``goal`` among ``segments``.
+
+    Args:
+        prune: drop edges that are not tangent at their end vertices before the visibility test
+            (same answer, much faster; False checks every pair, for testing).
 
     Returns:
         ``(length, [start, ..., end])`` or None when the goal cannot be reached.
@@ -318,7 +325,9 @@ def shortest_path(segments, start: Point, goal: Polygon, radius: float,
         c2 = other_dir[:, 0] * (nv[a, 1] - nodes[a, 1]) - other_dir[:, 1] * (nv[a, 0] - nodes[a, 0])
         return ~is_vert[a] | (c1 * c2 >= -1e-12)
 
-    keep = tangent(i, d) & tangent(j, -d) & (np.hypot(d[:, 0], d[:, 1]) > 1e-9)
+    keep = np.hypot(d[:, 0], d[:, 1]) > 1e-9
+    if prune:
+        keep &= tangent(i, d) & tangent(j, -d)
     i, j = i[keep], j[keep]
     lines = shapely.linestrings(np.stack((nodes[i], nodes[j]), axis=1))
     clear = ~shapely.intersects(inner, lines) if not obst.is_empty else np.ones(len(i), bool)

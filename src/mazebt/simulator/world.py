@@ -198,7 +198,8 @@ def parse_world(
     walls = walls_list(("walls",), top["walls"])
 
     doors: list[Door] = []
-    for i, item in enumerate(c.sequence(("doors",), top.get("doors", [])) or []):
+    # An optional list key left empty (``doors:``) reads as null: treat it as an empty list.
+    for i, item in enumerate(c.sequence(("doors",), _list_or_empty(top, "doors")) or []):
         p = ("doors", i)
         m = c.mapping(p, item, ["id", "segment"], allow_extra=True)
         if m is None or "id" not in m or "segment" not in m:
@@ -231,7 +232,7 @@ def parse_world(
     exit_poly = polygon(("exit",), top["exit"])
 
     events: list[Event] = []
-    for i, item in enumerate(c.sequence(("events",), top.get("events", [])) or []):
+    for i, item in enumerate(c.sequence(("events",), _list_or_empty(top, "events")) or []):
         p = ("events", i)
         keys = ["at", "when_robot_in", "add_walls", "remove_walls", "close_doors", "open_doors"]
         m = c.mapping(p, item, optional=keys, allow_extra=True)
@@ -271,11 +272,23 @@ def parse_world(
     body = footprint_polygon(footprint or load_robot_config().footprint, start)
     for i, w in enumerate(world.walls):
         if body.intersects(LineString(w.segment)):
-            c.fail(("robot", "start"), f"the robot's footprint at the start pose touches wall "
-                   f"{w.id or i} ({w.segment}); move the start or the wall")
+            name = f"'{w.id}'" if w.id else f"walls[{i}]"
+            c.fail(("robot", "start"), f"the robot's footprint at the start pose {list(start)} "
+                   f"touches wall {name} {_fmt_seg(w.segment)}; move the start or the wall")
             break
     for d in world.doors:
         if body.intersects(LineString(d.segment)):
-            c.fail(("robot", "start"), f"the robot's footprint at the start pose touches door {d.id}")
+            c.fail(("robot", "start"), f"the robot's footprint at the start pose {list(start)} "
+                   f"touches door '{d.id}' {_fmt_seg(d.segment)}; move the start or the door")
     c.raise_if_any()
     return world
+
+
+def _list_or_empty(top: dict, key: str) -> Any:
+    value = top.get(key)
+    return [] if value is None else value
+
+
+def _fmt_seg(seg: Segment) -> str:
+    (x1, y1), (x2, y2) = seg
+    return f"[[{x1:g}, {y1:g}], [{x2:g}, {y2:g}]]"
