@@ -21,6 +21,11 @@ The scene (the same for both simulators):
 * a 2D laser of 1000 beams over -2..2 rad, range 0.01..10 m, Gaussian range noise 0.01 m;
 * a step of 1/30 s (mazebt's physics rate; IR-SIM's ``step_time`` is set to the same).
 
+Figures are steps per CPU second of the process that simulates (``time.process_time``; the wall
+clock is recorded too): on a shared 2-core machine other work inflates wall-clock times far more
+than CPU times. Each figure is the median over the rounds; the ratio is the median of the per-round
+ratios, since the two simulators of one round run back to back under the same load.
+
 One mazebt step is ``Simulator.step()`` (motion, acceleration limits, collision check, odometry,
 events, judging) plus ``Simulator.scan()`` (all 1000 beams; the time advances every step, so the scan
 cache never serves it). One IR-SIM step is ``env.step([vx, vy])`` (kinematics, collision check, lidar).
@@ -157,7 +162,7 @@ def time_mazebt(sc: dict, steps: int, lidar: bool) -> dict:
     """Steps per second of mazebt for ``steps`` steps from a fresh simulator (set-up not timed)."""
     sim = mazebt_simulator(sc)
     step, scan = sim.step, sim.scan
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if lidar:
         for _ in range(steps):
             step()
@@ -165,9 +170,10 @@ def time_mazebt(sc: dict, steps: int, lidar: bool) -> dict:
     else:
         for _ in range(steps):
             step()
-    elapsed = time.perf_counter() - t0
+    cpu, wall = time.process_time() - c0, time.perf_counter() - t0
     assert sim.outcome is None, f"the benchmark drive ended early: {sim.outcome}"
-    return {"steps_per_s": steps / elapsed, "x": sim.pose[0] - sc["start"][0]}
+    return {"steps_per_s": steps / cpu, "wall_steps_per_s": steps / wall,
+            "x": sim.pose[0] - sc["start"][0]}
 
 
 # ---- IR-SIM (runs in the worker subprocess, inside benchmarks/.venv-irsim) --------------------
@@ -226,12 +232,13 @@ def irsim_worker() -> None:
         env.reset()
         action = np.array([[SPEED], [0.0]])
         x0 = float(env.robot.state[0, 0])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(req["steps"]):
             env.step(action)
-        elapsed = time.perf_counter() - t0
+        cpu, wall = time.process_time() - c0, time.perf_counter() - t0
         state = env.robot.state[:3, 0]
-        reply = {"steps_per_s": req["steps"] / elapsed, "x": float(state[0]) - x0,
+        reply = {"steps_per_s": req["steps"] / cpu, "wall_steps_per_s": req["steps"] / wall,
+                 "x": float(state[0]) - x0,
                  "state": [float(v) for v in state], "collision": bool(env.robot.collision)}
         if req["lidar"]:
             ranges = np.asarray(env.get_lidar_scan()["ranges"], dtype=float)
@@ -279,8 +286,13 @@ def machine() -> dict:
                 break
     except OSError:
         pass
+    try:
+        load = Path("/proc/loadavg").read_text().split()[0]  # other work on the machine
+    except OSError:
+        load = "unknown"
     return {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "nproc": os.cpu_count(),
-            "cpu": cpu, "python": platform.python_version(), "numpy": numpy.__version__}
+            "cpu": cpu, "python": platform.python_version(), "numpy": numpy.__version__,
+            "loadavg_1min": load}
 
 
 def cross_check(sc: dict, reply: dict) -> float:
@@ -311,23 +323,28 @@ def run(rounds: int, use_irsim: bool) -> dict:
             for tiles in (1, 2, 4):
                 sc = scene(tiles)
                 time_mazebt(sc, 20, lidar)  # warm-up (imports, caches)
-                mz, ir = [], []
+                mz, ir, mz_wall, ir_wall = [], [], [], []
                 last = None
                 for _ in range(rounds):
                     mine = time_mazebt(sc, STEPS, lidar)
                     mz.append(mine["steps_per_s"])
+                    mz_wall.append(mine["wall_steps_per_s"])
                     if worker:
                         last = worker.ask({"scene": sc, "tiles": tiles, "lidar": lidar,
                                            "steps": STEPS})
                         if last["collision"]:
                             raise RuntimeError("IR-SIM reports a collision: the scene is wrong")
                         ir.append(last["steps_per_s"])
+                        ir_wall.append(last["wall_steps_per_s"])
                 row = {"walls": len(sc["walls"]), "lidar": lidar,
                        "mazebt": statistics.median(mz), "mazebt_all": mz,
+                       "mazebt_wall": statistics.median(mz_wall),
                        "mazebt_travel_m": mine["x"]}
                 if worker:
                     row.update(irsim=statistics.median(ir), irsim_all=ir,
+                               irsim_wall=statistics.median(ir_wall),
                                ratio=statistics.median(mz) / statistics.median(ir),
+                               ratio_paired=statistics.median(a / b for a, b in zip(mz, ir)),
                                irsim_travel_m=last["x"])
                     if lidar and last is not None:
                         row["range_rms_vs_irsim_m"] = cross_check(sc, last)
@@ -341,11 +358,15 @@ def run(rounds: int, use_irsim: bool) -> dict:
 
 def format_row(row: dict) -> str:
     s = (f"walls {row['walls']:5d}  laser {'1000 beams' if row['lidar'] else 'off       '}  "
-         f"mazebt {row['mazebt']:8.0f} steps/s")
+         f"mazebt {row['mazebt']:6.0f}")
     if "irsim" in row:
-        s += f"  IR-SIM {row['irsim']:7.0f} steps/s  ratio {row['ratio']:5.1f}x"
+        s += f"  IR-SIM {row['irsim']:5.0f}  ratio {row['ratio_paired']:5.1f}x"
+    s += f"   (wall clock: mazebt {row['mazebt_wall']:.0f}"
+    if "irsim" in row:
+        s += f", IR-SIM {row['irsim_wall']:.0f}"
+    s += ")"
     if "range_rms_vs_irsim_m" in row:
-        s += f"  (IR-SIM ranges vs exact: rms {row['range_rms_vs_irsim_m'] * 1000:.1f} mm)"
+        s += f"  IR-SIM ranges vs exact: rms {row['range_rms_vs_irsim_m'] * 1000:.1f} mm"
     return s
 
 
@@ -355,14 +376,16 @@ def summary(results: dict) -> str:
     lines = []
     if "irsim" in base:
         lines.append(f"75 walls, 1000 beams: mazebt {base['mazebt']:.0f} steps/s, IR-SIM "
-                     f"{base['irsim']:.0f} steps/s, ratio {base['ratio']:.1f}x")
+                     f"{base['irsim']:.0f} steps/s, ratio {base['ratio_paired']:.1f}x")
     else:
         lines.append(f"75 walls, 1000 beams: mazebt {base['mazebt']:.0f} steps/s "
                      f"(IR-SIM anchor 200-275 steps/s: {base['mazebt'] / 275:.1f}x to "
                      f"{base['mazebt'] / 200:.1f}x)")
-    cost = [1.0 / rows[(TARGET_WALLS * k * k, True)]["mazebt"] for k in (1, 2, 4)]
-    lines.append("mazebt step cost at 1x/4x/16x walls: "
-                 + " / ".join(f"{c / cost[0]:.2f}" for c in cost) + " (relative to 1x)")
+    for lidar in (True, False):
+        cost = [1.0 / rows[(TARGET_WALLS * k * k, lidar)]["mazebt"] for k in (1, 2, 4)]
+        lines.append(f"mazebt step cost {'with' if lidar else 'without'} the laser at "
+                     "1x/4x/16x walls: " + " / ".join(f"{c / cost[0]:.2f}" for c in cost)
+                     + " (relative to 1x)")
     return "\n".join(lines)
 
 
@@ -441,8 +464,10 @@ def main(argv=None) -> int:
     if args.check:
         return check(40)
     m = machine()
+    print("steps per CPU second of the simulating process (median over rounds); ratio = median "
+          "of the per-round ratios")
     print(f"{m['date']}  nproc {m['nproc']}  {m['cpu']}  python {m['python']}  "
-          f"numpy {m['numpy']}", flush=True)
+          f"numpy {m['numpy']}  load {m['loadavg_1min']}", flush=True)
     results = run(3 if args.quick else args.rounds, not args.no_irsim)
     if "irsim_env" in results:
         e = results["irsim_env"]
