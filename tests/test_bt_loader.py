@@ -555,6 +555,7 @@ EXPECTED = {
     "decorators.yaml": (Status.SUCCESS, {"/report": Status.SUCCESS}),
     "include.yaml": (Status.SUCCESS, {"/flag": True}),
     "parallel.yaml": (Status.SUCCESS, {"/watchdog_ticks": 4}),
+    "priorities.yaml": (Status.SUCCESS, {"/work_ticks": 3, "/alarm_ticks": 2, "/alarm": True}),
     "remapping.yaml": (Status.SUCCESS, {"/laps": 2, "/steps": 3}),
     "subtree_reuse.yaml": (Status.SUCCESS, {"/started": True, "/done": True}),
 }
@@ -568,3 +569,14 @@ def test_example_trees_do_what_their_description_says(name, blackboard):
     status, values = EXPECTED[name]
     assert root.status == status
     assert {k: blackboard.get(k) for k in values} == values
+
+
+def test_priority_selector_preempts_the_lower_branch(blackboard):
+    root = build(load_tree(Path(__file__).resolve().parents[1] / "trees" / "examples" / "priorities.yaml"))
+    priorities = root.children[1]
+    work = priorities.children[1]
+    for _ in range(3):
+        root.tick_once()
+    assert work.status == Status.RUNNING
+    root.tick_once()  # the alarm is raised this tick: OnAlarm takes over
+    assert priorities.children[0].status == Status.RUNNING and work.status == Status.INVALID
