@@ -547,6 +547,7 @@ class _CrossCheck:
             hint = closest(node.subtree, scope) or (
                 f" (known: {', '.join(sorted(scope))})" if scope else " (no subtrees are defined or included)")
             self.problems.append(node.origin.problem(f"unknown subtree '{node.subtree}'{hint}", ("subtree",)))
+            return  # its remap cannot be checked against an unknown subtree
         children = children_of(node)
         if isinstance(node, CompositeNode):
             names: dict[str, int] = {}
