@@ -291,3 +291,11 @@ def test_a_wall_appearing_just_ahead_of_a_fast_robot_is_not_tunnelled():
     assert s.pose[0] + 0.1 < 2.25  # the new wall is still ahead of the front face
     assert s.run_for(1.0) == "collision"
     assert s.pose[0] + 0.1 == pytest.approx(2.25, abs=0.006)
+
+
+def test_events_due_at_the_start_shape_the_first_scan():
+    s = sim(world(events=[{"at": 0.0, "add_walls": [WALL_AHEAD]},
+                          {"when_robot_in": [[-1, -1], [1, -1], [1, 1], [-1, 1]],
+                           "add_walls": [[[-2.0, -1.0], [-2.0, 1.0]]]}]))
+    assert s.time == 0.0 and s.fired_events == [0, 1]
+    assert _ahead(s) == pytest.approx(1.0, abs=1e-9)

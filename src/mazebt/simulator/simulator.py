@@ -112,6 +112,7 @@ class Simulator:
         self._regions = {i: _prepared(ev.when_robot_in) for i, ev in enumerate(world.events)
                          if ev.when_robot_in is not None}
         self._scan_cache: tuple[float, LaserScan] | None = None
+        self._fire_events()  # events due at t = 0 (or a start inside a region) shape the start
         self.clearance = self._clearance(self.pose)
 
     # ---- world state -------------------------------------------------------------------------
