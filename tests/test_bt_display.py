@@ -131,6 +131,8 @@ def test_status_tracker_reports_changes_and_the_active_leaf(root):
     assert "Top/running" not in changes
     assert tracker.changes() == []  # nothing new without a tick
     assert tracker.active() == "Top/Not/Nope"
+    assert tracker.text() == display.text(root)
+    assert tracker.text(status=False, unicode=True) == display.text(root, status=False)
 
 
 def test_leaf_catalogue_in_docs_is_up_to_date():

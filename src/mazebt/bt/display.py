@@ -65,26 +65,40 @@ def text(root: py_trees.behaviour.Behaviour, status: bool = True, unicode: bool 
     Returns:
         the text, ending with a newline.
     """
-    marks = _MARKS_UNICODE if unicode else _MARKS_ASCII
-    tip = root.tip() if status else None
-    lines: list[str] = []
+    return _status_text(_static_lines(root), root, status, unicode)
+
+
+def _static_lines(root: py_trees.behaviour.Behaviour) -> list[tuple[py_trees.behaviour.Behaviour, str]]:
+    """Each node with the part of its text line that does not change while the tree runs."""
+    out: list[tuple[py_trees.behaviour.Behaviour, str]] = []
 
     def visit(b: py_trees.behaviour.Behaviour, depth: int) -> None:
         kind = kind_of(b)
         line = "    " * depth + _shape_mark(b) + " " + b.name.replace("\n", " ")
         if kind != b.name:
             line += f" ({kind})"
-        if status:
-            line += f" [{marks[b.status]}]"
-            if b.feedback_message:
-                line += " -- " + b.feedback_message
-            if b is tip and not b.children:
-                line += " <<"
-        lines.append(line)
+        out.append((b, line))
         for child in b.children:
             visit(child, depth + 1)
 
     visit(root, 0)
+    return out
+
+
+def _status_text(static: list[tuple[py_trees.behaviour.Behaviour, str]], root: py_trees.behaviour.Behaviour,
+                 status: bool, unicode: bool) -> str:
+    if not status:
+        return "\n".join(line for _, line in static) + "\n"
+    marks = _MARKS_UNICODE if unicode else _MARKS_ASCII
+    tip = root.tip()
+    lines = []
+    for b, line in static:
+        line = f"{line} [{marks[b.status]}]"
+        if b.feedback_message:
+            line += " -- " + b.feedback_message
+        if b is tip and not b.children:
+            line += " <<"
+        lines.append(line)
     return "\n".join(lines) + "\n"
 
 
@@ -246,6 +260,11 @@ class StatusTracker:
         visit(root, "")
         self.paths = {id(b): p for b, p in self.nodes}
         self.previous = [b.status for b, _ in self.nodes]
+        self._static = _static_lines(root)
+
+    def text(self, status: bool = True, unicode: bool = False) -> str:
+        """Same as :func:`text` for this tree, with the unchanging part of each line prepared once."""
+        return _status_text(self._static, self.root, status, unicode)
 
     def changes(self) -> list[tuple[str, Status, Status]]:
         """``(node path, old status, new status)`` for every node whose status changed."""
