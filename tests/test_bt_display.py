@@ -158,3 +158,12 @@ def test_catalogue_documents_every_leaf_parameter_and_key():
 def test_tree_leaves_command_prints_the_catalogue(capsys):
     assert main(["tree", "leaves"]) == 0
     assert capsys.readouterr().out == catalogue.generate()
+
+
+def test_dot_text_parses_as_graphviz(root):
+    pydot = pytest.importorskip("pydot")  # its parser checks the syntax without graphviz installed
+    root.tick_once()
+    (graph,) = pydot.graph_from_dot_data(display.dot(root, title='a "quoted" title'))
+    names = [n.get_name() for n in graph.get_nodes() if n.get_name() not in ("graph", "node", "edge")]
+    assert names == [f"n{i}" for i in range(6)]
+    assert len(graph.get_edges()) == 5
