@@ -429,3 +429,17 @@ def test_clearance_matches_shapely_distance(seed):
         got = rectangle_clearance(np.array([[*a, *b]]), pose, fp.length / 2, fp.width / 2, 1.0)
         exact = footprint_polygon(fp, pose).distance(LineString([a, b]))
         assert got == pytest.approx(min(exact, 1.0), abs=1e-9)
+
+
+def test_odometry_noise_does_not_depend_on_how_often_the_laser_is_read():
+    cfg = config(laser={"noise_sigma": 0.01}, odometry={"noise_sigma": 0.05})
+    runs = []
+    for every in (1, 3, 0):
+        s = sim(world(), seed=11, cfg=cfg)
+        s.command(BaseReference(vx=0.4, omega=0.3))
+        for k in range(90):
+            s.step()
+            if every and k % every == 0:
+                s.scan()
+        runs.append(s.odometry())
+    assert runs[0] == runs[1] == runs[2]

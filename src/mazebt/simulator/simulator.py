@@ -84,7 +84,10 @@ class Simulator:
         self.robot = robot or load_robot_config()
         self.config = config or load_sim_config()
         self.seed = seed
-        self.rng = np.random.default_rng(seed)
+        # Separate streams: the odometry noise of a drive does not depend on how often it scans.
+        laser_seed, odom_seed = np.random.SeedSequence(seed).spawn(2)
+        self.rng = np.random.default_rng(laser_seed)  # the laser's noise and dropouts
+        self.odom_rng = np.random.default_rng(odom_seed)
         self.dt = 1.0 / self.config.physics_rate_hz
         self.steps = 0
         self.time = 0.0  # always steps * dt, so long runs do not accumulate rounding
@@ -234,7 +237,7 @@ class Simulator:
         bx, by = c * dx + s * dy, -s * dx + c * dy
         scale = 1.0 + od.distance_scale_error
         if od.noise_sigma > 0.0 and true_step > 0.0:
-            scale += od.noise_sigma * self.rng.standard_normal() / math.sqrt(true_step)
+            scale += od.noise_sigma * self.odom_rng.standard_normal() / math.sqrt(true_step)
         bx, by = bx * scale, by * scale
         oth = dth * (1.0 + od.heading_scale_error) + od.heading_drift_rad_per_m * true_step
         x, y, a = self.odom
