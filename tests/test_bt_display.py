@@ -160,6 +160,7 @@ def test_tree_leaves_command_prints_the_catalogue(capsys):
     assert capsys.readouterr().out == catalogue.generate()
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # pydot's use of old pyparsing names
 def test_dot_text_parses_as_graphviz(root):
     pydot = pytest.importorskip("pydot")  # its parser checks the syntax without graphviz installed
     root.tick_once()
