@@ -173,3 +173,11 @@ def test_any_valid_spec_round_trips(tree, description, tmp_path):
     path = tmp_path / "t.yaml"
     path.write_text(write_tree(spec), encoding="utf-8")
     assert load_tree(path) == spec
+
+
+def test_tree_format_command_prints_the_canonical_form(capsys):
+    from mazebt.cli import main
+
+    path = ROOT / "trees" / "examples" / "remapping.yaml"
+    assert main(["tree", "format", str(path)]) == 0
+    assert capsys.readouterr().out == write_tree(load_tree(path))
