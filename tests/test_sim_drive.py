@@ -208,14 +208,31 @@ def test_report_floats_are_plain_json(capsys, tmp_path):
     assert math.copysign(1.0, rep["pose"][1]) == 1.0  # no "-0.0"
 
 
-def test_docs_show_the_example_and_its_real_output(capsys):
-    """docs/simulator.md shows the shipped schedule and what it prints; keep both current."""
+@pytest.mark.parametrize("example, world", [("drive_corridor", "corridor_left"),
+                                            ("drive_door", "maze_door_shortcut")])
+def test_docs_show_the_examples_and_their_real_output(capsys, example, world):
+    """docs/simulator.md shows each shipped schedule and what it prints; keep both current."""
     doc = (ROOT / "docs" / "simulator.md").read_text()
-    shown_csv = doc.split("```csv\n", 1)[1].split("```", 1)[0].strip().splitlines()
-    shipped = [ln for ln in EXAMPLE.read_text().splitlines()
+    csv_file = ROOT / "sim" / "examples" / f"{example}.csv"
+    shipped = [ln for ln in csv_file.read_text().splitlines()
                if ln.strip() and not ln.startswith("#")]
-    assert shown_csv == shipped
-    shown = json.loads(doc.split("<!-- drive_corridor output -->\n```json\n", 1)[1]
+    shown_csvs = [blk.split("```", 1)[0].strip().splitlines() for blk in doc.split("```csv\n")[1:]]
+    assert shipped in shown_csvs
+    shown = json.loads(doc.split(f"<!-- {example} output -->\n```json\n", 1)[1]
                        .split("```", 1)[0])
-    _, rep, _ = _drive(capsys, "corridor_left", "--commands", EXAMPLE)
+    _, rep, _ = _drive(capsys, world, "--commands", csv_file)
     assert shown == rep
+
+
+def test_door_example_follows_the_course_rule(capsys):
+    _, rep, _ = _drive(capsys, "maze_door_shortcut", "--commands",
+                       ROOT / "sim" / "examples" / "drive_door.csv")
+    assert rep["outcome"] == "exit" and rep["doors"] == {"door1": "open"}
+    assert rep["door_requests"] == 1 and rep["collisions"] == 0
+
+
+def test_ringing_while_driving_opens_nothing(capsys, tmp_path):
+    sched = _csv(tmp_path, HEADER + "0,0.5,0,0,0\n2,0.5,0,0,1\n20,0,0,0,0\n")
+    _, rep, _ = _drive(capsys, "maze_door_shortcut", "--commands", sched)
+    assert rep["door_requests"] == 1 and rep["doors"] == {"door1": "closed"}
+    assert rep["outcome"] == "collision" and rep["pose"][0] == pytest.approx(2.9, abs=0.006)
