@@ -27,30 +27,30 @@ def register(subparsers) -> None:
     c.set_defaults(func=cmd_check)
 
     g = sub.add_parser("generate", help="generate a random maze (or corridor) world")
-    g.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    g.add_argument("-o", "--output", help="YAML file to write (default: stdout)")
+    g.add_argument("--seed", type=int, default=0, metavar="N", help="random seed (default 0)")
+    g.add_argument("-o", "--output", metavar="FILE", help="YAML file to write (default: stdout)")
     g.add_argument("--kind", choices=("maze", "corridor"), help="maze (default) or corridor")
     g.add_argument("--name", help="world name (default generated_<kind>_<seed>)")
-    g.add_argument("--rows", type=int, help="maze: grid rows")
-    g.add_argument("--cols", type=int, help="maze: grid columns")
-    g.add_argument("--loops", type=int, help="maze: extra openings that close loops")
+    g.add_argument("--rows", type=int, metavar="N", help="maze: grid rows")
+    g.add_argument("--cols", type=int, metavar="N", help="maze: grid columns")
+    g.add_argument("--loops", type=int, metavar="N", help="maze: extra openings that close loops")
     g.add_argument("--door", action=argparse.BooleanOptionalAction, default=None,
                    help="maze: one door at a dead end")
     g.add_argument("--door-required", action=argparse.BooleanOptionalAction, default=None,
                    help="maze: the door lies on the only way out")
     g.add_argument("--open-space", action=argparse.BooleanOptionalAction, default=None,
                    help="maze: a block of cells without interior walls")
-    g.add_argument("--open-space-rows", type=int, help="maze: open space rows (cells)")
-    g.add_argument("--open-space-cols", type=int, help="maze: open space columns (cells)")
+    g.add_argument("--open-space-rows", type=int, metavar="N", help="maze: open space rows (cells)")
+    g.add_argument("--open-space-cols", type=int, metavar="N", help="maze: open space columns (cells)")
     g.add_argument("--middle-wall", action=argparse.BooleanOptionalAction, default=None,
                    help="maze: a free-standing wall in the open space")
-    g.add_argument("--rotation", type=float, dest="rotation_deg",
+    g.add_argument("--rotation", type=float, dest="rotation_deg", metavar="DEG",
                    help="maze: rotate the whole maze by DEG degrees")
-    g.add_argument("--min-width", type=float, help="narrowest corridor [m] (>= 0.5)")
-    g.add_argument("--max-width", type=float, help="widest corridor [m]")
-    g.add_argument("--min-exit-distance", type=float, help="corridor: side exit at least this far")
-    g.add_argument("--max-exit-distance", type=float, help="corridor: side exit at most this far")
-    g.add_argument("--max-skew", type=float, dest="max_skew_deg",
+    g.add_argument("--min-width", type=float, metavar="M", help="narrowest corridor [m] (>= 0.5)")
+    g.add_argument("--max-width", type=float, metavar="M", help="widest corridor [m]")
+    g.add_argument("--min-exit-distance", type=float, metavar="M", help="corridor: side exit at least this far")
+    g.add_argument("--max-exit-distance", type=float, metavar="M", help="corridor: side exit at most this far")
+    g.add_argument("--max-skew", type=float, dest="max_skew_deg", metavar="DEG",
                    help="corridor: largest wall tilt [deg]")
     g.set_defaults(func=cmd_generate)
 
