@@ -1,4 +1,4 @@
-"""Small worlds and simulators built in code for the simulator tests (a plain module, not a fixture).
+"""Small worlds and simulators built in code for the simulator tests (a plain module, no fixtures).
 
 Every world goes through :func:`mazebt.simulator.world.parse_world`, so the tests exercise the same
 validation as a world file. Distances are in metres, angles in radians.

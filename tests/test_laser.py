@@ -49,7 +49,7 @@ def _beam(angle: float) -> int:
 
 
 def test_beam_angles_are_counter_clockwise_with_y_to_the_left():
-    """A wall 1 m to the robot's left (y = +1 in the robot frame) appears on beams with angle > 0."""
+    """A wall 1 m to the robot's left (y = +1 in the robot frame) shows on beams with angle > 0."""
     s = sim(world([[[-3.0, 1.0], [3.0, 1.0]]]))
     sc = s.scan()
     left, right, ahead = _beam(math.pi / 2), _beam(-math.pi / 2), _beam(0.0)

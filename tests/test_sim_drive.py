@@ -1,4 +1,4 @@
-"""``mazebt sim drive``: schedule replay semantics, the JSON report and clear errors for bad input."""
+"""``mazebt sim drive``: schedule replay semantics, the JSON report, clear errors for bad input."""
 
 from __future__ import annotations
 
@@ -180,7 +180,8 @@ def test_every_bad_row_is_reported_at_once(tmp_path):
 
 def test_comments_blank_lines_and_extra_columns_are_ignored():
     rows = parse_schedule("# hello\n\nt,vx,vy,omega,door,note\n0, 0.2 ,0,0,0,go\n1,0,0,0,1,ask\n")
-    assert [(r.t, r.vx, r.door, r.line) for r in rows] == [(0.0, 0.2, False, 4), (1.0, 0.0, True, 5)]
+    got = [(r.t, r.vx, r.door, r.line) for r in rows]
+    assert got == [(0.0, 0.2, False, 4), (1.0, 0.0, True, 5)]
     rows = parse_schedule("door,omega,vy,vx,t\n1,0,0,0,0\n")  # any column order
     assert rows[0].door and rows[0].t == 0.0
 
