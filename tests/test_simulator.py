@@ -443,3 +443,9 @@ def test_odometry_noise_does_not_depend_on_how_often_the_laser_is_read():
                 s.scan()
         runs.append(s.odometry())
     assert runs[0] == runs[1] == runs[2]
+
+
+def test_min_clearance_includes_the_start():
+    s = sim(world([WALL_X], start=(0.85, 0.0, 0.0)))  # front face 0.05 m from the wall
+    drive(s, vx=-0.5, seconds=2.0)
+    assert s.clearance > 0.5 and s.min_clearance == pytest.approx(0.05, abs=1e-12)

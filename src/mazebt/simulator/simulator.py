@@ -117,6 +117,7 @@ class Simulator:
         self._scan_cache: tuple[float, LaserScan] | None = None
         self._fire_events()  # events due at t = 0 (or a start inside a region) shape the start
         self.clearance = self._clearance(self.pose)
+        self.min_clearance = self.clearance  # the start counts: a run may begin near a wall
 
     # ---- world state -------------------------------------------------------------------------
     def segments(self) -> np.ndarray:
