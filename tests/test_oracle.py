@@ -164,3 +164,25 @@ def test_tangent_pruning_changes_nothing(seed):
     full = shortest_path(segs, w.start[:2], goal, R, prune=False)
     assert fast is not None and full is not None
     assert fast[0] == pytest.approx(full[0], abs=1e-9)
+
+
+def test_start_within_margin_of_a_wall_still_solves():
+    # The footprint clears the back wall by 0.5 mm, less than the 1 mm margin.
+    walls = [[[-0.1005, -0.5], [-0.1005, 0.5]], [[-0.1005, -0.5], [5, -0.5]],
+             [[-0.1005, 0.5], [5, 0.5]]]
+    res = oracle(world(walls, [[3, -0.5], [4, -0.5], [4, 0.5], [3, 0.5]]))
+    assert res.length_m == pytest.approx(3.1, abs=1e-3)
+    assert res.path[0] == (0.0, 0.0)
+
+
+def test_oracle_time_is_a_lower_bound_of_a_simulated_drive():
+    from mazebt.robot.messages import BaseReference
+    from mazebt.simulator.simulator import Simulator
+
+    w = straight()
+    sim = Simulator(w, seed=0)
+    sim.command(BaseReference(vx=V))
+    sim.run_for(30.0)
+    assert sim.outcome == "exit"
+    res = oracle(w)
+    assert res.time_s <= sim.time <= res.time_s + 1.0  # acceleration and the 30 Hz judging
