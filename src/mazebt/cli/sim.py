@@ -63,11 +63,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--seed", type=int, default=0, help="seed of the simulator's noise (default 0)")
     d.add_argument("--sim", metavar="SIM.yaml", help="simulator settings (default: packaged)")
     d.add_argument("--robot", metavar="ROBOT.yaml", help="robot configuration (default: packaged)")
-    d.set_defaults(func=_drive)
-    p.set_defaults(func=lambda args: _help(p))
+    # One handler on the parent that dispatches: parent and sub-parser defaults for the same key
+    # have taken precedence differently across Python versions.
+    p.set_defaults(func=lambda args: _dispatch(args, p))
 
 
-def _help(parser: argparse.ArgumentParser) -> int:
+def _dispatch(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if args.sim_command == "drive":
+        return _drive(args)
     parser.print_help(sys.stderr)
     return 2
 
