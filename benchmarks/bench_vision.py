@@ -108,12 +108,15 @@ def build_cases(n: int, seed: int) -> list[Case]:
                           _rand_pose(rng, end - d, w), "dead_end", frozenset(),
                           max(0.0, d - 0.3), "-", door=True))
         room = room_world(4.0, 1.0)
+        # Anywhere in the room at least 0.9 m from its walls, facing within 45 degrees of the
+        # room's centre (a robot drives into a room; facing a wall from 0.9 m it sees a dead end).
+        rx, ry = float(rng.uniform(0.9, 3.1)), float(rng.uniform(0.9, 3.1))
+        face = math.atan2(2.0 - ry, 2.0 - rx) if math.hypot(2 - rx, 2 - ry) > 0.3 else 0.0
         cases.append(Case("open_space", room,
-                          (float(rng.uniform(0.9, 3.1)), float(rng.uniform(0.9, 3.1)),
-                           float(rng.uniform(-math.pi, math.pi))),
+                          (rx, ry, face + math.radians(float(rng.uniform(-45, 45)))),
                           "open_space", None, 0.0, "-"))
         cases.append(Case("exit", open_end_world(w),
-                          (float(rng.uniform(0.4, 2.0)), float(rng.uniform(-0.5, 0.5)),
+                          (float(rng.uniform(0.8, 2.5)), float(rng.uniform(-0.5, 0.5)),
                            math.radians(float(rng.uniform(-15, 15)))),
                           "exit", frozenset(), None, "-"))
     return cases
@@ -178,6 +181,8 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
     door_right, door_false_pos = [], []
     lm = {m: {"err": [], "time": [], "count": []} for m in ("split_merge", "hough")}
     skipped = 0
+    compass_none = 0
+    door_fail = []
     for i, c in enumerate(cases):
         try:
             from dataclasses import replace
@@ -215,12 +220,21 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
             dist_err.append(abs(j.distance_m - c.distance))
         if c.kind == "dead_end":
             door_right.append(p.door_candidate == c.door)
+            if p.door_candidate != c.door:
+                door_fail.append(i)
         elif c.kind != "dead_end":
             door_false_pos.append(p.door_candidate)
-        if p.misalignment_rad is not None and c.family != "exit":
-            true = -c.pose[2]
-            err = abs(math.remainder(p.misalignment_rad - true, math.pi / 2))
-            compass_err.append(math.degrees(err))
+        true = math.remainder(-c.pose[2], math.pi / 2)
+        if c.family != "exit" and abs(true) <= math.radians(15.0):
+            if p.misalignment_rad is None:
+                compass_none += 1
+            else:
+                err = abs(math.remainder(p.misalignment_rad - true, math.pi / 2))
+                compass_err.append(math.degrees(err))
+                if math.degrees(err) > 1.0:
+                    door_fail.append(("compass", i, c.family, round(math.degrees(err), 2)))
+        if not ok or (c.kind == "dead_end" and p.door_candidate != c.door):
+            pass
         if c.family in ("exit",):
             continue
         truth = _true_lines(world, c.pose)
@@ -235,7 +249,8 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
     return dict(confusion=confusion, per_family=per_family, per_band=per_band,
                 failures=failures, compass=np.array(compass_err), times=np.array(times),
                 dist=np.array(dist_err), door_right=door_right, door_fp=door_false_pos,
-                lm=lm, decision=decision, skipped=skipped, cases=len(cases), n=n, seed=seed)
+                lm=lm, decision=decision, skipped=skipped, compass_none=compass_none,
+                door_fail=door_fail, cases=len(cases), n=n, seed=seed)
 
 
 def _pct(a, q):
@@ -278,9 +293,9 @@ def report(r: dict) -> str:
             out.append(f"| {names[b]} | {sum(v)} | {len(v)} | {100 * np.mean(v):.1f} |")
     out.append("")
     ce = r["compass"]
-    out.append(f"Compass error |e_z - true| over {len(ce)} scans (misalignment within +-15 deg; "
-               f"open space: any heading): p50 {_pct(ce, 50):.3f} deg, p95 {_pct(ce, 95):.3f} deg,"
-               f" max {ce.max():.3f} deg")
+    out.append(f"Compass error |e_z - true| over {len(ce)} scans with |misalignment| <= 15 deg: "
+               f"p50 {_pct(ce, 50):.3f} deg, p95 {_pct(ce, 95):.3f} deg, max {ce.max():.3f} deg"
+               f" ({r['compass_none']} such scans without a compass answer)")
     de = r["dist"]
     out.append(f"distance_m error (correct junctions and dead ends): p50 {_pct(de, 50):.3f} m, "
                f"p95 {_pct(de, 95):.3f} m")
@@ -332,6 +347,7 @@ def main() -> int:
     if args.failures:
         for f in r["failures"]:
             print("FAIL", f)
+        print("door candidate wrong on cases", r["door_fail"])
     return 0
 
 

@@ -8,9 +8,9 @@ Method (after the seed's compass function, refined by a line fit):
    rotated copies ``alpha + k W`` share one accumulator row, so every wall of the world votes for
    the same folded angle.
 2. The strongest cell gives the coarse folded angle alpha*.
-3. The strongest separated p-peaks at each ``alpha* + k W`` are refined by total least squares on
-   their inliers (|p_i - p| < inlier distance); the misalignment is their count-weighted mean,
-   each folded into [-W/2, W/2):
+3. The strongest p-peaks at each ``alpha* + k W`` are refined by total least squares on their
+   inliers (|p_i - p| < inlier distance); the misalignment is their count-weighted mean, each
+   folded into [-W/2, W/2) (done twice, the second time around the first estimate):
 
        e_z = sum_j n_j fold(alpha_j) / sum_j n_j,   fold(a) = ((a + W/2) mod W) - W/2.
 
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mazebt.vision.config import CompassConfig
-from mazebt.vision.lines import LineFit, fit_line
+from mazebt.vision.lines import LineFit, lines_at_angles
 from mazebt.vision.perception import Quality
 
 
@@ -90,54 +90,26 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
     if votes * cfg.vote_stride < cfg.min_line_points:
         return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)
     a_star = float(base[best // n_p])
-    lines = _refine(xt, yt, a_star, w, k_fam, cfg)
-    if lines:
-        wts = np.array([ln.n for ln in lines], dtype=float)
-        dev = np.array([float(fold(ln.alpha - a_star, w)) for ln in lines])
-        # Average deviations from alpha* (not folded angles) so lines near +-W/2 do not cancel.
-        e_z = float(fold(a_star + (wts @ dev) / wts.sum(), w))
-    else:
-        e_z = float(fold(a_star, w))
+    e_z = float(fold(a_star, w))
+    fits: dict = {}
+    # Two passes: inliers taken around the coarse angle can truncate a long wall's band and bias
+    # its fit toward alpha*; the second pass takes them around the first refined angle.
+    for _ in range(2):
+        fams = e_z + w * np.arange(k_fam)
+        f = lines_at_angles(xt, yt, fams, cfg.p_step_m, cfg.inlier_m, cfg.min_line_points, None)
+        if len(f["n"]) == 0:
+            break
+        top = np.argsort(-f["n"])[:cfg.max_lines]
+        wts = f["n"][top]
+        # Average deviations from the current angle (not folded angles, which wrap at +-W/2).
+        dev = fold(f["alpha"][top] - e_z, w)
+        e_z = float(fold(e_z + float(wts @ dev) / float(wts.sum()), w))
+        fits = {k: v[top] for k, v in f.items()}
     flags = set()
     if abs(e_z) > math.radians(cfg.large_misalignment_deg):
         flags.add(Quality.LARGE_MISALIGNMENT)
-    return CompassResult(e_z, frozenset(flags), tuple(lines), votes)
-
-
-def _refine(x: np.ndarray, y: np.ndarray, a_star: float, w: float, k_fam: int,
-            cfg: CompassConfig) -> list[LineFit]:
-    """Total-least-squares fits of the strongest separated lines at alpha* + k W."""
-    cand: list[tuple[int, float, int]] = []   # (votes, p, family)
-    for k in range(k_fam):
-        a = a_star + k * w
-        p = x * math.cos(a) + y * math.sin(a)
-        lo = float(p.min())
-        idx = np.rint((p - lo) / cfg.p_step_m).astype(np.int64)
-        hist = np.bincount(idx)
-        # Peaks: cells at least as large as both neighbours, strong enough.
-        padded = np.concatenate(([0], hist, [0]))
-        peak = (hist >= padded[:-2]) & (hist >= padded[2:]) & (hist >= cfg.min_line_points)
-        for j in np.flatnonzero(peak):
-            cand.append((int(hist[j]), lo + j * cfg.p_step_m, k))
-    cand.sort(reverse=True)
-    out: list[LineFit] = []
-    taken: list[tuple[float, int]] = []
-    for votes, pc, k in cand:
-        if len(out) >= cfg.max_lines:
-            break
-        if any(kk == k and abs(pp - pc) < 3 * cfg.inlier_m for pp, kk in taken):
-            continue
-        taken.append((pc, k))
-        a = a_star + k * w
-        c, s = math.cos(a), math.sin(a)
-        sel = np.abs(x * c + y * s - pc) < cfg.inlier_m
-        fit = fit_line(x[sel], y[sel])
-        if fit is None:
-            continue
-        # One more pass with the refined line's own inliers.
-        c2, s2 = math.cos(fit.alpha), math.sin(fit.alpha)
-        sel = np.abs(x * c2 + y * s2 - fit.p) < cfg.inlier_m
-        fit2 = fit_line(x[sel], y[sel])
-        if fit2 is not None and fit2.n >= cfg.min_line_points:
-            out.append(fit2)
-    return out
+    lines = tuple(LineFit(float(fits["alpha"][i]), float(fits["p"][i]),
+                          float(fits["sigma_alpha"][i]), float(fits["sigma_p"][i]),
+                          float(fits["t_min"][i]), float(fits["t_max"][i]), int(fits["n"][i]),
+                          float(fits["rms"][i])) for i in range(len(fits.get("n", []))))
+    return CompassResult(e_z, frozenset(flags), lines, votes)

@@ -70,6 +70,7 @@ class DoorConfig:
     end_wall_min_m: float
     end_wall_max_m: float
     side_wall_min_m: float
+    wall_seen_fraction: float
     tolerance_m: float
 
 
@@ -117,7 +118,7 @@ SECTIONS = {"scan": ScanConfig, "compass": CompassConfig, "minimap": MinimapConf
             "centring": CentringConfig, "landmarks": LandmarkConfig}
 INTEGERS = {"vote_stride", "dropout_neighbours", "min_points", "min_line_points", "max_lines"}
 RANGES = {"wall_window_m", "window_m"}          # [lo, hi] pairs
-FRACTIONS = {"open_space_free_fraction", "max_fraction"}
+FRACTIONS = {"open_space_free_fraction", "max_fraction", "wall_seen_fraction"}
 SIGNED = {"mouth_offset_m"}
 METHODS = ("split_merge", "hough")
 BOX_KEYS = ("box_along_m", "box_depth_m")       # may be null: derived from the robot footprint

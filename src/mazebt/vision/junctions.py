@@ -189,9 +189,12 @@ def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
 
     fs, os_ = box_sum(free), box_sum(occ)
     ok = (os_ == 0) & (fs >= cfg.open_space_free_fraction * s * s)
+    # Squares starting from just behind the robot to reach ahead, spanning the robot's line or
+    # coming within half the box of it (beside the robot).
     i_lo = mm.ix(-cfg.box_depth_m)
     i_hi = min(mm.ix(cfg.reach_m), ok.shape[0] - 1)
-    j_lo, j_hi = max(mm.j0 - s + 1, 0), min(mm.j0, ok.shape[1] - 1)
+    side = int(round(cfg.box_along_m / 2 / cell))
+    j_lo, j_hi = max(mm.j0 - s + 1 - side, 0), min(mm.j0 + side, ok.shape[1] - 1)
     sub = ok[i_lo:i_hi + 1, j_lo:j_hi + 1]
     rows = np.flatnonzero(sub.any(axis=1))
     if len(rows) == 0:
@@ -279,7 +282,8 @@ def _door(mm: Minimap, front: float, cfg: JunctionConfig,
     cell = mm.cell
     if not math.isfinite(front):
         return None, False
-    i_end = mm.ix(front - cell)
+    # Rows along the side walls, stopping two cells short of the end wall (its noisy hits).
+    i_end = mm.ix(front - 2 * cell)
     i_beg = mm.ix(front - door.side_wall_min_m)
     if i_beg >= i_end:
         return None, False
@@ -300,7 +304,12 @@ def _door(mm: Minimap, front: float, cfg: JunctionConfig,
     widths = (nl + nr + 2) * cell
     width = float(np.median(widths))
     tol = door.tolerance_m
-    steady = float(widths.max() - widths.min()) <= 2 * tol
-    is_door = bool(wall_l.all() and wall_r.all() and steady
+    # Noise and dropouts leave some wall cells unseen: most rows must show both walls, and the
+    # width must hold steady over most of them.
+    lo, hi = np.percentile(widths, [10, 90])
+    steady = float(hi - lo) <= 2 * tol
+    walls = float(np.mean(wall_l)) >= door.wall_seen_fraction and \
+        float(np.mean(wall_r)) >= door.wall_seen_fraction
+    is_door = bool(walls and steady
                    and door.end_wall_min_m - tol <= width <= door.end_wall_max_m + tol)
     return width, is_door

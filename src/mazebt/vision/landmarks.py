@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from mazebt.vision.config import LandmarkConfig
-from mazebt.vision.lines import LineFit, fit_line
+from mazebt.vision.lines import LineFit, fit_line, lines_at_angles
 from mazebt.vision.perception import WallLine
 from mazebt.vision.points import Beams
 
@@ -108,28 +108,8 @@ def _split_merge(beams: Beams, cfg: LandmarkConfig) -> list[LineFit]:
 
 
 def _hough(beams: Beams, e_z: float, w: float, cfg: LandmarkConfig) -> list[LineFit]:
-    x, y = beams.x, beams.y
-    out: list[LineFit] = []
-    step, inlier = 0.03, 0.04
-    for k in range(max(1, int(round(math.pi / w)))):
-        a = e_z + k * w
-        c, s = math.cos(a), math.sin(a)
-        p = x * c + y * s
-        t = y * c - x * s
-        lo = float(p.min())
-        hist = np.bincount(np.rint((p - lo) / step).astype(np.int64))
-        padded = np.concatenate(([0], hist, [0]))
-        peaks = np.flatnonzero((hist >= padded[:-2]) & (hist > padded[2:])
-                               & (hist >= cfg.min_points))
-        for j in peaks:
-            pc = lo + j * step
-            sel = np.flatnonzero(np.abs(p - pc) < inlier)
-            order = sel[np.argsort(t[sel])]
-            ts = t[order]
-            cuts = np.flatnonzero(np.diff(ts) > cfg.hough_gap_m) + 1
-            for part in np.split(order, cuts):
-                if len(part) >= cfg.min_points:
-                    f = fit_line(x[part], y[part])
-                    if f is not None:
-                        out.append(f)
-    return out
+    angles = e_z + w * np.arange(max(1, int(round(math.pi / w))))
+    f = lines_at_angles(beams.x, beams.y, angles, 0.03, 0.04, cfg.min_points, cfg.hough_gap_m)
+    return [LineFit(float(f["alpha"][i]), float(f["p"][i]), float(f["sigma_alpha"][i]),
+                    float(f["sigma_p"][i]), float(f["t_min"][i]), float(f["t_max"][i]),
+                    int(f["n"][i]), float(f["rms"][i])) for i in range(len(f["n"]))]

@@ -73,3 +73,102 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit | None:
     rms = math.sqrt(j_res / dof)
     sig_a = rms / math.sqrt(spread) if spread > 0 else math.pi
     return LineFit(a, p, sig_a, rms / math.sqrt(n), float(t.min()), float(t.max()), n, rms)
+
+
+def fit_groups(x: np.ndarray, y: np.ndarray, starts: np.ndarray) -> dict[str, np.ndarray]:
+    """Total-least-squares fits of consecutive groups of points, all at once.
+
+    Args:
+        x, y: points ordered so that each group is contiguous.
+        starts: index of each group's first point (increasing; the last group runs to the end).
+
+    Returns:
+        Arrays (one entry per group): ``alpha``, ``p`` (>= 0), ``n``, ``rms``, ``sigma_alpha``,
+        ``sigma_p``, ``t_min``, ``t_max`` (extent along ``(-sin a, cos a)``), as in
+        :func:`fit_line`.
+    """
+    n = np.diff(np.append(starts, len(x))).astype(float)
+    sx, sy = np.add.reduceat(x, starts), np.add.reduceat(y, starts)
+    xm, ym = sx / n, sy / n
+    sxx = np.add.reduceat(x * x, starts) - sx * xm
+    syy = np.add.reduceat(y * y, starts) - sy * ym
+    sxy = np.add.reduceat(x * y, starts) - sx * ym
+    a = 0.5 * np.arctan2(-2.0 * sxy, syy - sxx)
+    c, s = np.cos(a), np.sin(a)
+    p = xm * c + ym * s
+    flip = p < 0
+    a = np.where(flip, a + np.pi, a)
+    c, s, p = np.where(flip, -c, c), np.where(flip, -s, s), np.abs(p)
+    a = np.arctan2(np.sin(a), np.cos(a))
+    j_res = np.maximum(sxx * c * c + 2 * sxy * s * c + syy * s * s, 0.0)
+    spread = np.maximum(sxx * s * s - 2 * sxy * s * c + syy * c * c, 1e-12)
+    rms = np.sqrt(j_res / np.maximum(n - 2, 1))
+    owner = np.repeat(np.arange(len(starts)), n.astype(np.int64))
+    t = y * c[owner] - x * s[owner]
+    return {"alpha": a, "p": p, "n": n, "rms": rms, "sigma_alpha": rms / np.sqrt(spread),
+            "sigma_p": rms / np.sqrt(n), "t_min": np.minimum.reduceat(t, starts),
+            "t_max": np.maximum.reduceat(t, starts)}
+
+
+def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: float,
+                    inlier: float, min_points: int, gap: float | None
+                    ) -> dict[str, np.ndarray]:
+    """Lines whose normal lies near the given angles, found as p-histogram peaks and fit.
+
+    For each angle ``a`` the points' ``p_i = x_i cos a + y_i sin a`` are histogrammed; every
+    local maximum with at least ``min_points`` votes is a line, and the points within ``inlier``
+    of it are its support (a point goes to its nearest peak). With ``gap`` the support is cut
+    where consecutive points along the line are farther apart than ``gap``. Each piece with at
+    least ``min_points`` points is fit by total least squares (:func:`fit_groups`).
+
+    Returns:
+        The :func:`fit_groups` arrays, empty when nothing qualifies.
+    """
+    # One sort key per point: line label first, position along the line second (|t| < 100 m).
+    keys, xs, ys = [], [], []
+    next_label = 0
+    for a in angles:
+        c, s = math.cos(a), math.sin(a)
+        p = x * c + y * s
+        lo = float(p.min())
+        hist = np.bincount(((p - lo) * (1.0 / p_step) + 0.5).astype(np.int64))
+        padded = np.concatenate(([0], hist, [0]))
+        pk = np.flatnonzero((hist >= padded[:-2]) & (hist > padded[2:]) & (hist >= min_points))
+        if len(pk) == 0:
+            continue
+        centres = lo + pk * p_step
+        if len(pk) > 1:
+            # Nearest peak of every point: between the two centres around it.
+            idx = np.clip(np.searchsorted(centres, p), 1, len(centres) - 1)
+            idx -= np.abs(p - centres[idx - 1]) < np.abs(p - centres[idx])
+        else:
+            idx = np.zeros(len(p), dtype=np.int64)
+        ok = np.abs(p - centres[idx]) < inlier
+        keys.append((idx[ok] + next_label) * 200.0 + (y[ok] * c - x[ok] * s))
+        xs.append(x[ok])
+        ys.append(y[ok])
+        next_label += len(pk)
+    empty = {k: np.zeros(0) for k in ("alpha", "p", "n", "rms", "sigma_alpha", "sigma_p",
+                                      "t_min", "t_max")}
+    if not keys:
+        return empty
+    key = np.concatenate(keys)
+    order = np.argsort(key)
+    key = key[order]
+    xx, yy = np.concatenate(xs)[order], np.concatenate(ys)[order]
+    lab = np.floor((key + 100.0) / 200.0)
+    brk = np.diff(lab) != 0
+    if gap is not None:
+        brk |= np.diff(key) > gap
+    starts = np.concatenate(([0], np.flatnonzero(brk) + 1))
+    sizes = np.diff(np.append(starts, len(key)))
+    keep = sizes >= min_points
+    if not keep.any():
+        return empty
+    if not keep.all():
+        # Drop small pieces before fitting: keep the kept groups' points contiguous.
+        sel = np.repeat(keep, sizes)
+        xx, yy = xx[sel], yy[sel]
+        sizes = sizes[keep]
+        starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    return fit_groups(xx, yy, starts)

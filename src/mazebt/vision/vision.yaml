@@ -51,6 +51,8 @@ door:
   end_wall_min_m: 0.5       # course rule: a door's end wall is 0.5 to 1.5 m long
   end_wall_max_m: 1.5
   side_wall_min_m: 0.3      # course rule: side walls of at least 0.3 m
+  wall_seen_fraction: 0.6   # of the grid rows along those side walls, this fraction must show the
+                            # wall (occupied) on both sides; the rest may be noise or dropouts
   tolerance_m: 0.1          # measurement tolerance on those lengths
 
 exit:
@@ -62,7 +64,7 @@ centring:
   band_m: 0.06              # points this close to a wall's line count for it
 
 landmarks:
-  method: split_merge       # split_merge or hough (see docs/vision.md for the measurements)
+  method: hough             # split_merge or hough (see docs/vision.md for the measurements)
   min_points: 12            # a wall needs this many supporting points
   min_length_m: 0.20        # and this extent
   split_m: 0.03             # split a chain where a point is farther than this from the chord
