@@ -47,14 +47,16 @@ BAD = [
                                      "[[3.0, 0.0], [4.0, 0.0]]"),
      [":6: exit: a polygon needs at least 3 points"]),
     ("start_in_wall", BASE.replace("[0.5, 0.5, 0.0]", "[0.5, 0.9, 0.0]"),
-     [":2: robot.start: the robot's footprint at the start pose [0.5, 0.9, 0.0] touches wall 'w1'"]),
+     [":2: robot.start: the robot's footprint at the start pose [0.5, 0.9, 0.0] "
+      "touches wall 'w1'"]),
     ("unknown_ids", BASE + "events:\n  - {at: 3.0, remove_walls: [w2]}\n"
      "  - {when_robot_in: [[0, 0], [1, 0], [1, 1]], close_doors: [d1]}\n",
      [":8: events[0].remove_walls[0]: unknown wall id 'w2' (did you mean 'w1'?)",
       ":9: events[1].close_doors[0]: unknown door id 'd1'"]),
     ("duplicate_id", BASE + "doors:\n  - {id: w1, segment: [[3.0, 0.0], [3.0, 1.0]]}\n",
      [":8: doors[0].id: duplicate id 'w1'"]),
-    ("event_two_triggers", BASE + "events:\n  - {at: 1.0, when_robot_in: [[0, 0], [1, 0], [1, 1]]}\n",
+    ("event_two_triggers",
+     BASE + "events:\n  - {at: 1.0, when_robot_in: [[0, 0], [1, 0], [1, 1]]}\n",
      [":8: events[0]: an event needs exactly one trigger"]),
     ("empty_file", "", [": expected a mapping, got nothing"]),
 ]

@@ -41,15 +41,18 @@ def register(subparsers) -> None:
     g.add_argument("--open-space", action=argparse.BooleanOptionalAction, default=None,
                    help="maze: a block of cells without interior walls")
     g.add_argument("--open-space-rows", type=int, metavar="N", help="maze: open space rows (cells)")
-    g.add_argument("--open-space-cols", type=int, metavar="N", help="maze: open space columns (cells)")
+    g.add_argument("--open-space-cols", type=int, metavar="N",
+                   help="maze: open space columns (cells)")
     g.add_argument("--middle-wall", action=argparse.BooleanOptionalAction, default=None,
                    help="maze: a free-standing wall in the open space")
     g.add_argument("--rotation", type=float, dest="rotation_deg", metavar="DEG",
                    help="maze: rotate the whole maze by DEG degrees")
     g.add_argument("--min-width", type=float, metavar="M", help="narrowest corridor [m] (>= 0.5)")
     g.add_argument("--max-width", type=float, metavar="M", help="widest corridor [m]")
-    g.add_argument("--min-exit-distance", type=float, metavar="M", help="corridor: side exit at least this far")
-    g.add_argument("--max-exit-distance", type=float, metavar="M", help="corridor: side exit at most this far")
+    g.add_argument("--min-exit-distance", type=float, metavar="M",
+                   help="corridor: side exit at least this far [m]")
+    g.add_argument("--max-exit-distance", type=float, metavar="M",
+                   help="corridor: side exit at most this far [m]")
     g.add_argument("--max-skew", type=float, dest="max_skew_deg", metavar="DEG",
                    help="corridor: largest wall tilt [deg]")
     g.set_defaults(func=cmd_generate)

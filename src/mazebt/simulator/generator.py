@@ -260,7 +260,8 @@ def _maze(rng: random.Random, name: str, o: dict, meta: dict) -> World | None:
         cut = {cl: [n for n in ns if {cl, n} != {a, b}] for cl, ns in tree.items()}
         near, _ = _bfs(cut, start)
         side_of = {cl: (0 if cl in near else 1) for cl in cells}
-    walls_left = sorted(e for e in _interior_edges(rows, cols) if e not in opened and e != door_edge)
+    walls_left = sorted(e for e in _interior_edges(rows, cols)
+                        if e not in opened and e != door_edge)
     rng.shuffle(walls_left)
     added = 0
     for e in walls_left:

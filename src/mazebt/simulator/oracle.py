@@ -45,6 +45,7 @@ import networkx as nx
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point as ShPoint, Polygon
+from shapely import affinity
 from shapely.ops import nearest_points
 
 from mazebt import yamlsource
@@ -169,7 +170,7 @@ def goal_region(exit_poly: Polygon, length: float, width: float, headings: int) 
         region = exit_poly
         for qx, qy in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)):
             region = region.intersection(
-                shapely.affinity.translate(exit_poly, -(c * qx - s * qy), -(s * qx + c * qy)))
+                affinity.translate(exit_poly, -(c * qx - s * qy), -(s * qx + c * qy)))
         if not region.is_empty:
             parts.append(region)
     if not parts:
@@ -264,7 +265,8 @@ def _convex_vertices(obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
                 continue
             p, n = np.roll(r, 1, axis=0), np.roll(r, -1, axis=0)
             # Obstacle on the left of the ring's direction: convex where the turn is a left turn.
-            cross = (r[:, 0] - p[:, 0]) * (n[:, 1] - r[:, 1]) - (r[:, 1] - p[:, 1]) * (n[:, 0] - r[:, 0])
+            e1, e2 = r - p, n - r
+            cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
             keep = cross > 1e-12
             pts.append(r[keep])
             prev.append(p[keep])

@@ -129,7 +129,8 @@ def world_title(world: World, oracle_result=None) -> str:
         return f"{world.name}: no way out"
     doors = f", through {', '.join(oracle_result.through_doors)}" \
         if oracle_result.through_doors else ""
-    return f"{world.name}: oracle {oracle_result.length_m:.2f} m, {oracle_result.time_s:.1f} s{doors}"
+    return (f"{world.name}: oracle {oracle_result.length_m:.2f} m, "
+            f"{oracle_result.time_s:.1f} s{doors}")
 
 
 def save_world_picture(world: World, path: str | Path, oracle_result=None,
