@@ -5,10 +5,12 @@
 #
 # Layout (metres), 1 m corridors, walls axis-aligned:
 #   x 0..5   the standard part on a 1 m grid: start bottom left facing a long corridor east that
-#            ends in a dead end; north of it a ring corridor around a pillar (x 2..3, y 2..3)
-#            entered from the west column and from the north corridor (so two loops), a hook
-#            ending in a dead end in the north-east, and a branch east from the ring to the
-#            door's dead end.
+#            ends in a dead end. Its right (south) wall steps out by 0.35 m halfway: the
+#            "junction with the parallel wall offset" where the seed team's robot saw a way to
+#            the right that was not there. North of it a ring corridor around a pillar
+#            (x 2..3, y 2..3) entered from the west column and from the north corridor (so two
+#            loops), a hook ending in a dead end in the north-east, and a branch east from the
+#            ring to the door's dead end.
 #   x = 5    the door (y 2..3) is the end wall of that dead end (1.0 m; side walls 1.0 m long).
 #   x 5..6.5 the short corridor behind the door.
 #   x 6.5..10, y 0..5  the open space, a free-standing wall in its middle (x = 8.25, y 1..4).
@@ -16,11 +18,14 @@
 name: maze_2015
 robot: {start: [0.5, 0.5, 0.0]}
 walls:
-  # standard part: outer walls (the east one leaves the door gap at y 2..3)
-  - [[0.0, 0.0], [5.0, 0.0]]
+  # standard part: outer walls (the east one leaves the door gap at y 2..3). The south wall
+  # steps out by 0.35 m at x = 2.5: the offset junction of the seed document (no way out there)
+  - {id: offset_a, segment: [[0.0, 0.0], [2.5, 0.0]]}
+  - {id: offset_step, segment: [[2.5, 0.0], [2.5, -0.35]]}
+  - {id: offset_b, segment: [[2.5, -0.35], [5.0, -0.35]]}
   - [[0.0, 5.0], [5.0, 5.0]]
   - [[0.0, 0.0], [0.0, 5.0]]
-  - [[5.0, 0.0], [5.0, 2.0]]
+  - [[5.0, -0.35], [5.0, 2.0]]
   - [[5.0, 3.0], [5.0, 5.0]]
   # standard part: interior walls
   - [[1.0, 1.0], [4.0, 1.0]]     # separates the bottom corridor (a dead end trap) from the ring
