@@ -106,10 +106,14 @@ def cmd_check(args) -> int:
 
     ids = sum(1 for w in world.walls if w.id)
     x, y, th = world.start
-    print(f"{path}: OK: '{world.name}', {len(world.walls)} walls ({ids} with ids), "
-          f"{len(world.doors)} doors, {len(world.events)} events, exit area "
+    print(f"{path}: OK: '{world.name}', {_n(len(world.walls), 'wall')} ({ids} with ids), "
+          f"{_n(len(world.doors), 'door')}, {_n(len(world.events), 'event')}, exit area "
           f"{Polygon(world.exit).area:.2f} m2, start ({x:g}, {y:g}, {th:g})")
     return 0
+
+
+def _n(count: int, noun: str) -> str:
+    return f"{count} {noun}" + ("" if count == 1 else "s")
 
 
 def cmd_generate(args) -> int:
@@ -142,7 +146,7 @@ def cmd_generate(args) -> int:
             out.write_text(text, encoding="utf-8")
         except OSError as exc:
             raise UserError(Problem(str(out), "", f"cannot write: {exc.strerror or exc}")) from None
-        print(f"wrote {out}: {len(world.walls)} walls, {len(world.doors)} doors; "
+        print(f"wrote {out}: {_n(len(world.walls), 'wall')}, {_n(len(world.doors), 'door')}; "
               f"oracle {result.length_m:.2f} m, {result.time_s:.1f} s", file=sys.stderr)
     else:
         sys.stdout.write(text)
