@@ -84,7 +84,11 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
     np.clip(p, 0, n_p - 1, out=p)
     cell = p.astype(np.int64)
     cell += (np.arange(len(alphas)) % len(base) * n_p)[None, :]
-    acc = np.bincount(cell.ravel(), minlength=len(base) * n_p)
+    # Each vote weighs r_i / 1 m: beams are spread evenly in angle, so a wall at range r gets
+    # points ~1/r apart; the weight makes a cell's votes measure wall length, and a dense blob of
+    # points just in front of the robot (which votes alike for every angle) cannot win.
+    wts = np.repeat(np.maximum(np.hypot(xv, yv), 0.05), len(alphas))
+    acc = np.bincount(cell.ravel(), weights=wts, minlength=len(base) * n_p)
     best = int(acc.argmax())
     votes = int(acc[best])
     if votes * cfg.vote_stride < cfg.min_line_points:
@@ -99,7 +103,13 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
         f = lines_at_angles(xt, yt, fams, cfg.p_step_m, cfg.inlier_m, cfg.min_line_points, None)
         if len(f["n"]) == 0:
             break
-        top = np.argsort(-f["n"])[:cfg.max_lines]
+        # Only real walls: long enough and at the angle searched (a band across a perpendicular
+        # wall near the robot holds many points but is a short, wrongly turned stub).
+        good = np.flatnonzero((f["t_max"] - f["t_min"] >= cfg.min_line_length_m)
+                              & (np.abs(fold(f["alpha"] - e_z, w)) <= step))
+        if len(good) == 0:
+            break
+        top = good[np.argsort(-f["n"][good])][:cfg.max_lines]
         wts = f["n"][top]
         # Average deviations from the current angle (not folded angles, which wrap at +-W/2).
         dev = fold(f["alpha"][top] - e_z, w)

@@ -34,6 +34,7 @@ class CompassConfig:
     min_points: int
     min_line_points: int
     inlier_m: float
+    min_line_length_m: float
     max_lines: int
     large_misalignment_deg: float
 

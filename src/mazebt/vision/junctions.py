@@ -155,7 +155,20 @@ def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
     i_s = mm.ix(max(x_start, 0.0))
     blocked = g[i_s:] != FREE
     nx = blocked.shape[0]
-    first = np.where(blocked.any(axis=0), blocked.argmax(axis=0), nx)  # per column j
+    # Per grid column j (fixed y): x of the first non-free cell from the start line [m].
+    first_i = np.where(blocked.any(axis=0), blocked.argmax(axis=0), nx)
+    first = (i_s - mm.i0 + first_i) * cell - cell / 2
+    edge = first_i >= nx
+    if edge.any():
+        # Free to the grid's edge: continue with the hits beyond it (the nearest in that
+        # column's y band), or nothing at all (inf) -- so far end walls are not missed.
+        x_edge = (nx + i_s - mm.i0) * cell - cell / 2
+        beyond = mm.hx >= x_edge - cell
+        jj = np.rint(mm.hy[beyond] / cell).astype(np.int64) + mm.j0
+        okj = (jj >= 0) & (jj < len(first))
+        far = np.full(len(first), np.inf)
+        np.minimum.at(far, jj[okj], mm.hx[beyond][okj])
+        first = np.where(edge, far, first)
     w = int(math.ceil(cfg.front_width_m / cell - 1e-9))
     if w > len(first):
         return 0.0
@@ -164,10 +177,7 @@ def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
     allowed = (centres >= y_lo) & (centres <= y_hi)
     if not allowed.any():
         return 0.0
-    best = int(win[allowed].max())
-    if best >= nx:
-        return math.inf  # free to the grid's edge
-    return (i_s - mm.i0 + best) * cell - cell / 2
+    return float(win[allowed].max())
 
 
 def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
@@ -216,7 +226,8 @@ def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
     a1, a2 = corridor_walls(mm, cfg)
     runs = side_runs(mm, a1, Opening.LEFT, cfg) + side_runs(mm, a2, Opening.RIGHT, cfg)
     # Beside (the robot's centre not yet past the far edge) or ahead within reach.
-    runs = [r for r in runs if r.x_far >= 0.0 and r.x_near <= cfg.reach_m]
+    # (An opening's near edge is seen late behind the corner: allow half a box of slack.)
+    runs = [r for r in runs if r.x_far >= 0.0 and r.x_near <= cfg.reach_m + cfg.box_along_m / 2]
     lat = cfg.max_corridor_m / 2
     y_hi = (a1 if a1 is not None else lat) + cfg.mouth_offset_m
     y_lo = -(a2 if a2 is not None else lat) - cfg.mouth_offset_m

@@ -13,8 +13,10 @@ compass:
   vote_stride: 3            # every n-th point votes (the coarse peak needs no more; fits use all)
   p_step_m: 0.03            # Hough resolution in p
   min_points: 30            # fewer points in the trust area: TOO_FEW_POINTS
-  min_line_points: 25       # the strongest Hough cell needs this many votes, else NO_STRONG_LINE
+  min_line_points: 25       # the strongest Hough cell needs this many votes (each weighs its
+                            # range in metres, so ~0.1 m of wall at 1 m), else NO_STRONG_LINE
   inlier_m: 0.04            # points this close to a peak line refine it (total least squares)
+  min_line_length_m: 0.3    # lines shorter than this do not refine the angle
   max_lines: 4              # lines averaged in the refinement
   large_misalignment_deg: 25.0  # |e_z| above this: LARGE_MISALIGNMENT (folding becomes ambiguous)
 
