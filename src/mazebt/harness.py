@@ -23,7 +23,7 @@ from mazebt.bt import display
 from mazebt.bt.loader import build, load_tree
 from mazebt.motion.config import load_motion_config
 from mazebt.robot.config import RobotConfig, load_robot_config
-from mazebt.simulator import SimRobot, Simulator, load_sim_config, load_world, resolve_world
+from mazebt.simulator import SimRobot, Simulator, World, load_sim_config, load_world, resolve_world
 from mazebt.simulator.config import SimConfig
 from mazebt.supervisor import Supervisor, SupervisorLog
 from mazebt.vision import load_vision_config, perceive
@@ -60,7 +60,7 @@ class RunResult:
 
 
 def run(
-    world: str | Path | None = None,
+    world: str | Path | World | None = None,
     tree: str | Path | None = None,
     seed: int = 0,
     out: str | Path | None = None,
@@ -73,7 +73,7 @@ def run(
     """Run one attempt and (when ``out`` is given) write its files.
 
     Args:
-        world: a world file or shipped world name (default: the 2015 maze).
+        world: a world file, a shipped world name (default: the 2015 maze) or a World.
         tree: a tree file or shipped tree name (default: ``maze``).
         seed: seeds the simulator's noise.
         out: folder for summary.json, pictures, tree dumps and logs (None: write nothing).
@@ -90,9 +90,12 @@ def run(
     """
     robot_config = robot_config or load_robot_config()
     sim_config = sim_config or load_sim_config()
-    world_path = resolve_world(str(world) if world else None)
+    if isinstance(world, World):
+        w, world_path = world, f"<generated {world.name}>"
+    else:
+        world_path = resolve_world(str(world) if world else None)
+        w = load_world(world_path, robot_config.footprint)
     tree_path = resolve_tree(str(tree) if tree else None)
-    w = load_world(world_path, robot_config.footprint)
     spec = load_tree(tree_path)
     sim = Simulator(w, robot_config, sim_config, seed)
     robot = SimRobot(sim)

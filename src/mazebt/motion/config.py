@@ -28,6 +28,7 @@ class TurnParams:
     min_radius: float
     done_tolerance: float
     corner_margin: float
+    align_distance: float
 
 
 @dataclass(frozen=True)

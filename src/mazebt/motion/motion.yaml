@@ -12,7 +12,8 @@ turn:
   depth: 0.45             # how far past the side corridor's mouth the turn ends [m]
   min_radius: 0.15        # smallest arc radius [m]
   done_tolerance: 0.05    # position error that counts as arrived [m]
-  corner_margin: 0.12     # the path keeps the footprint's half-diagonal plus this from the inside corner [m]
+  align_distance: 0.2     # the arc ends this far before the side corridor's mouth [m]
+  corner_margin: 0.12     # the footprint keeps this far from the inside corner along the path [m]
 
 turn_around:
   tolerance: 0.05         # heading error that counts as done [rad]

@@ -2,9 +2,11 @@
 
 The commanded motion is extrapolated over a short horizon; at each predicted pose the laser points
 (robot frame, now) are moved into that pose's frame and tested against the footprint grown by a
-margin. The reference is scaled down by the largest factor ``k`` in [0, 1] whose sweep stays clear
-(bisection), so the robot slows smoothly instead of jerking to a stop. Points already inside the
-margin only block motion that brings them closer.
+margin. A blocked reference is scaled down by the largest factor ``k`` in [0, 1] whose sweep stays
+clear (bisection), so the robot slows smoothly instead of jerking to a stop; variants of the
+request without its forward, sideways or rotating part are tried too, and the one that keeps most
+of the request is sent. Points already inside the margin only block motion that brings them
+closer.
 """
 
 from __future__ import annotations
@@ -56,7 +58,8 @@ def safe_reference(
         params: margin, horizon and number of predicted poses.
 
     Returns:
-        ``(reference, k)``: the safe reference and the scale factor applied (1 = untouched).
+        ``(reference, k)``: the safe reference and how much of the request it keeps (1 =
+        untouched, 0 = stopped).
     """
     if len(points) == 0 or ref.is_zero:
         return ref, 1.0
@@ -70,17 +73,52 @@ def safe_reference(
     t = np.linspace(params.horizon / steps, params.horizon, steps)
     now = _penetration(near, BaseReference(), np.zeros(1), hx, hy)[0]
 
-    def ok(k: float) -> bool:
-        scaled = BaseReference(ref.vx * k, ref.vy * k, ref.omega * k)
-        depth = _penetration(near, scaled, t, hx, hy)
+    def ok_cmd(cmd: BaseReference) -> bool:
+        depth = _penetration(near, cmd, t, hx, hy)
         # Already too close: allow motion that does not push deeper.
         return bool(np.all(depth <= max(0.0, now) + 1e-9))
 
+    def ok(k: float) -> bool:
+        return ok_cmd(BaseReference(ref.vx * k, ref.vy * k, ref.omega * k))
+
     if ok(1.0):
         return ref, 1.0
+    # Blocked: of the request and the request with some of its parts dropped (forward, sideways,
+    # rotation), each scaled down until safe, send the one that keeps most of the request. This
+    # lets the robot slide sideways or rotate to line up with a narrow mouth instead of freezing.
+    best, best_score = STOP_REF, 0.0
+    w = ROTATION_WEIGHT
+    norm = ref.vx * ref.vx + ref.vy * ref.vy + w * w * ref.omega * ref.omega
+    for part in _parts(ref):
+        def ok_part(k: float, part=part) -> bool:
+            return ok_cmd(BaseReference(part.vx * k, part.vy * k, part.omega * k))
+
+        k = 1.0 if ok_part(1.0) else _largest(ok_part)
+        cand = BaseReference(part.vx * k, part.vy * k, part.omega * k)
+        score = (cand.vx * ref.vx + cand.vy * ref.vy + w * w * cand.omega * ref.omega) / norm
+        if score > best_score + 1e-9:
+            best, best_score = cand, score
+    return best, best_score
+
+
+ROTATION_WEIGHT = 0.2  # metres per radian when comparing translations and rotations
+STOP_REF = BaseReference()
+
+
+def _parts(ref: BaseReference) -> list[BaseReference]:
+    """The request and its variants with forward, sideways or rotation dropped."""
+    out = [ref]
+    for keep in ((0, 1, 1), (1, 0, 1), (1, 1, 0), (0, 0, 1), (0, 1, 0), (1, 0, 0)):
+        cand = BaseReference(ref.vx * keep[0], ref.vy * keep[1], ref.omega * keep[2])
+        if not cand.is_zero and cand != ref and cand not in out:
+            out.append(cand)
+    return out
+
+
+def _largest(ok) -> float:
+    """The largest k in [0, 1] with ok(k), by bisection (ok(0) assumed; 0 if nothing passes)."""
     lo, hi = 0.0, 1.0
     for _ in range(7):
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    k = lo
-    return BaseReference(ref.vx * k, ref.vy * k, ref.omega * k), k
+    return lo

@@ -36,6 +36,7 @@ class TurnPath:
     points: np.ndarray
     headings: np.ndarray
     step: float
+    curvature: np.ndarray | None = None  # d heading / d s [1/m]; 0 on straights
 
     @property
     def length(self) -> float:
@@ -43,12 +44,13 @@ class TurnPath:
 
 
 def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step: float = 0.01,
-              inside_corner: float | None = None, clearance: float = 0.0) -> TurnPath:
+              inside_corner: float | None = None, clearance: float = 0.0,
+              half_length: float = 0.1, half_width: float = 0.2) -> TurnPath:
     """The path of a turn in the turn's local frame.
 
-    The arc radius is the largest (up to ``min(c, lateral + depth)``) whose path keeps
-    ``clearance`` from the inside corner of the junction, ``(inside_corner, side * lateral)``; a
-    wide arc is fastest but cuts that corner.
+    The arc radius is the largest (up to ``min(c, lateral + depth)``) whose path keeps the
+    footprint ``clearance`` away from the inside corner of the junction,
+    ``(inside_corner, side * lateral)``; a wide arc is fastest but cuts that corner.
 
     Args:
         ahead: distance ahead to the centre line of the target corridor [m] (c).
@@ -57,8 +59,8 @@ def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step:
         params: turn parameters (depth past the mouth, minimum radius).
         step: sampling distance [m].
         inside_corner: distance ahead to the near edge of the side opening [m], if known.
-        clearance: distance the path must keep from the inside corner [m] (the footprint's
-            half-diagonal plus a margin: the robot rotates along the arc).
+        clearance: distance the footprint must keep from the inside corner [m].
+        half_length, half_width: the footprint's half sides [m].
 
     Returns:
         The sampled path.
@@ -69,19 +71,33 @@ def turn_path(ahead: float, side: int, lateral: float, params: TurnParams, step:
         s = np.linspace(0.0, (n - 1) * step, n)
         return TurnPath(np.column_stack((s, np.zeros(n))), np.zeros(n), step)
     end_y = max(lateral, 0.0) + params.depth
-    largest = min(ahead, end_y)
+    # The arc ends align_distance before the mouth, so the robot enters the side corridor
+    # straight and centred.
+    largest = max(0.0, min(ahead, lateral - params.align_distance))
     if inside_corner is None:
         return _arc_path(ahead, side, end_y, largest, params, step)
-    corner = np.array([inside_corner, side * lateral])
     best, best_gap = None, -math.inf
     for radius in np.linspace(largest, 0.0, 16):
         path = _arc_path(ahead, side, end_y, float(radius), params, step)
-        gap = float(np.min(np.hypot(*(path.points - corner).T)))
+        gap = corner_gap(path, inside_corner, side * lateral, half_length, half_width)
         if gap >= clearance:
             return path
         if gap > best_gap:
             best, best_gap = path, gap
     return best
+
+
+def corner_gap(path: TurnPath, cx: float, cy: float, hx: float, hy: float) -> float:
+    """Smallest distance from the corner point ``(cx, cy)`` to the footprint along the path.
+
+    The footprint (``2hx`` x ``2hy``) is placed at every path point with the path's heading, which
+    is how the tracker drives it.
+    """
+    dx, dy = cx - path.points[:, 0], cy - path.points[:, 1]
+    c, s = np.cos(path.headings), np.sin(path.headings)
+    lx, ly = c * dx + s * dy, -s * dx + c * dy
+    return float(np.min(np.hypot(np.maximum(np.abs(lx) - hx, 0.0),
+                                 np.maximum(np.abs(ly) - hy, 0.0))))
 
 
 def _arc_path(ahead: float, side: int, end_y: float, radius: float, params: TurnParams,
@@ -105,7 +121,8 @@ def _arc_path(ahead: float, side: int, end_y: float, radius: float, params: Turn
         h[b] = side * phi
     c = s >= s2
     x[c], y[c], h[c] = ahead, side * (radius + s[c] - s2), side * 0.5 * math.pi
-    return TurnPath(np.column_stack((x, y)), h, step)
+    kappa = np.where(b, side / radius if radius > 0 else 0.0, 0.0)
+    return TurnPath(np.column_stack((x, y)), h, step, kappa)
 
 
 @dataclass
@@ -152,7 +169,13 @@ class TurnTracker:
         th_here = self.path.headings[min(last, self.progress + 1)]
         # Feedforward along the tangent, slowing to a stop at the end of the path.
         remaining = (last - self.progress) * self.path.step
-        v = min(self.params.speed, max(0.05, 1.5 * remaining))
+        kappa = 0.0 if self.path.curvature is None else float(self.path.curvature[self.progress])
+        # On the arc the heading must keep up: v |kappa| within most of the rotation limit.
+        v_arc = 0.8 * limits.omega_max / abs(kappa) if kappa else math.inf
+        v = min(self.params.speed, v_arc, max(0.05, 1.5 * remaining))
+        # Slow down while off the path, so the feedback wins before a narrow mouth.
+        off = math.sqrt(float(d2.min()))
+        v *= max(0.25, 1.0 - off / 0.12)
         fx, fy = v * math.cos(th), v * math.sin(th)
         if self.progress >= last - 1:
             fx = fy = 0.0
@@ -162,12 +185,12 @@ class TurnTracker:
         # Translate only as fast as the heading keeps up: at a pivot (radius 0) the robot
         # rotates on the spot before it drives into the side corridor.
         lag = abs(wrap_angle(th_here - a))
-        scale = min(1.0, max(0.0, 1.0 - (lag - 0.15) / 0.5))
+        scale = min(1.0, max(0.0, 1.0 - (lag - 0.1) / 0.3))
         wx, wy = wx * scale, wy * scale
         # Into the robot frame: rotate by -a.
         c, s = math.cos(a), math.sin(a)
         vx, vy = c * wx + s * wy, -s * wx + c * wy
-        omega = self.k_z * wrap_angle(th_here - a)
+        omega = v * kappa * scale + self.k_z * wrap_angle(th_here - a)
         speed = math.hypot(vx, vy)
         if speed > limits.v_max:
             vx, vy = vx * limits.v_max / speed, vy * limits.v_max / speed
