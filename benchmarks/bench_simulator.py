@@ -210,7 +210,13 @@ def irsim_worker() -> None:
     import numpy as np
     import yaml
 
-    import irsim
+    # IR-SIM announces on import, on stderr, each GUI backend it could not load; silence that.
+    saved = os.dup(2)
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
+    try:
+        import irsim
+    finally:
+        os.dup2(saved, 2)
 
     envs: dict = {}
     tmp = tempfile.mkdtemp(prefix="bench_irsim_")
@@ -251,11 +257,17 @@ class IrsimWorker:
 
     def __init__(self):
         py = IRSIM_VENV / "bin" / "python"
-        if not py.exists():
-            print(f"creating {IRSIM_VENV} with {IRSIM_REQUIREMENT} ...", file=sys.stderr)
-            subprocess.run([sys.executable, "-m", "venv", str(IRSIM_VENV)], check=True)
-            subprocess.run([str(py), "-m", "pip", "install", "-q", IRSIM_REQUIREMENT, "pyyaml"],
-                           check=True)
+        ready = py.exists() and subprocess.run([str(py), "-c", "import irsim, yaml"],
+                                               capture_output=True).returncode == 0
+        if not ready:
+            print(f"installing {IRSIM_REQUIREMENT} into {IRSIM_VENV} ...", file=sys.stderr)
+            if not py.exists():
+                subprocess.run([sys.executable, "-m", "venv", str(IRSIM_VENV)], check=True)
+            got = subprocess.run([str(py), "-m", "pip", "install", "-q", IRSIM_REQUIREMENT,
+                                  "pyyaml"], capture_output=True, text=True)
+            if got.returncode != 0:
+                raise RuntimeError(f"pip could not install {IRSIM_REQUIREMENT}: "
+                                   + (got.stderr.strip().splitlines() or ["no message"])[-1])
         env = dict(os.environ, MPLBACKEND="Agg")
         self.proc = subprocess.Popen([str(py), str(Path(__file__).resolve()), "--irsim-worker"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
@@ -314,10 +326,17 @@ def cross_check(sc: dict, reply: dict) -> float:
 
 
 def run(rounds: int, use_irsim: bool) -> dict:
-    worker = IrsimWorker() if use_irsim else None
     results = {"machine": machine(), "rows": []}
-    if worker:
-        results["irsim_env"] = worker.ask({"cmd": "versions"})
+    worker = None
+    if use_irsim:
+        try:
+            worker = IrsimWorker()
+            results["irsim_env"] = worker.ask({"cmd": "versions"})
+        except (OSError, RuntimeError, subprocess.CalledProcessError) as e:
+            print(f"IR-SIM is not available ({e}); measuring mazebt alone and comparing with "
+                  "the anchor figure", flush=True)
+            results["irsim_error"] = str(e)
+            worker = None
     try:
         for lidar in (True, False):
             for tiles in (1, 2, 4):
