@@ -27,6 +27,7 @@ from mazebt.simulator import SimRobot, Simulator, World, load_sim_config, load_w
 from mazebt.simulator.config import SimConfig
 from mazebt.supervisor import Supervisor, SupervisorLog
 from mazebt.vision import load_vision_config, perceive
+from mazebt.world_model.model import WorldModel
 
 TREES_DIR = Path(__file__).resolve().parent / "data" / "trees"
 DEFAULT_TREE = "maze"
@@ -102,8 +103,10 @@ def run(
     py_trees.blackboard.Blackboard.clear()
     root = build(spec, clock=robot.now)
     vision_config = load_vision_config()
+    world_model = WorldModel()
     supervisor = Supervisor(robot, root, lambda scan: perceive(scan, vision_config),
-                            robot_config, load_motion_config(), snapshot=snapshots)
+                            robot_config, load_motion_config(), world_model=world_model,
+                            snapshot=snapshots)
     traj: list[tuple[float, float, float, float]] = []
     odo: list[tuple[float, float, float]] = []
     last_report = [-1e9]

@@ -73,8 +73,9 @@ class Supervisor:
         perceive: laser vision, ``perceive(scan) -> Perception``.
         robot_config: limits, footprint and gains (default: the packaged robot.yaml).
         motion_config: motion-skill parameters (default: the packaged motion.yaml).
-        world_model: optional object with ``update(perception, odometry, blackboard)`` called in
-            the coordinate step (the junction graph and localisation hook in here).
+        world_model: optional :class:`~mazebt.world_model.model.WorldModel` (anything with
+            ``update(perception, odometry)``), called in the coordinate step; it publishes the
+            pose estimate and the junction graph.
         snapshot: render a tree snapshot (text) whenever the active behaviour changes.
 
     Raises:
@@ -130,7 +131,7 @@ class Supervisor:
         bb.scan, bb.odometry, bb.perception = scan, odom, perception
         bb.time = self.robot.now()
         if self.world_model is not None and perception is not None:
-            self.world_model.update(perception, odom, bb)
+            self.world_model.update(perception, odom)
         t3 = time.perf_counter()
         self.tree.tick()
         t4 = time.perf_counter()

@@ -98,6 +98,37 @@ class FollowCorridor(_MotionSkill):
 
 
 @register
+class ApproachWall(_MotionSkill):
+    """Drive slowly toward the wall ahead (a door) and SUCCESS once it is ``distance`` away."""
+
+    TYPE = "approach_wall"
+    PARAMS = (
+        Param("distance", float, 0.4, "free distance ahead of the footprint to stop at [m]",
+              minimum=0.0),
+        Param("speed", float, 0.25, "approach speed [m/s]", minimum=0.0),
+    )
+
+    def update(self) -> Status:
+        perception, scan, robot, motion = (self.get("perception"), self.get("scan"), self.robot,
+                                           self.motion)
+        if perception is None or scan is None or robot is None or motion is None:
+            self.set("command", STOP)
+            return Status.RUNNING
+        front = front_distance(_points(scan), robot.footprint.width / 2)
+        gap = front - robot.footprint.length / 2
+        if gap <= self.p.distance:
+            self.set("command", STOP)
+            return Status.SUCCESS
+        v = min(self.p.speed, max(0.05, gap - self.p.distance))
+        cmd = follow_corridor(perception.misalignment_rad, perception.centre_error_m, math.inf,
+                              motion.corridor, robot.gains.get("k_y", 1.0),
+                              robot.gains.get("k_z", 1.0), robot.limits, v)
+        self.set("command", cmd)
+        self.feedback_message = f"{gap:.2f} m to the wall"
+        return Status.RUNNING
+
+
+@register
 class TakeTurn(_MotionSkill):
     """Turn into an opening of the junction ahead along a path in an ad-hoc frame.
 
@@ -142,10 +173,10 @@ class TakeTurn(_MotionSkill):
         c, s = math.cos(odom.a + e_z), math.sin(odom.a + e_z)
         frame = LocalFrame((odom.x - s * e_y, odom.y + c * e_y, wrap_angle(odom.a + e_z)))
         fp = robot.footprint
-        clearance = math.hypot(fp.length / 2, fp.width / 2) + motion.turn.corner_margin
         near = corner.entry_near if corner is not None and side != 0 else None
         path = turn_path(ahead, side, lateral - side * e_y, motion.turn, inside_corner=near,
-                         clearance=clearance)
+                         clearance=motion.turn.corner_margin, half_length=fp.length / 2,
+                         half_width=fp.width / 2)
         self._tracker = TurnTracker(path, frame, motion.turn, robot.gains.get("k_turn", 1.0),
                                     robot.gains.get("k_z", 1.0))
         self._best = (0, self.get("time", 0.0))
