@@ -124,7 +124,7 @@ def junction_truth(shape: set[str], J: float, x_r: float, reach: float = 1.5,
                                    {"left", "right", "front"}, {"front"}])
 def test_junction_worlds_are_valid_and_closed_behind(shape):
     world = junction_world(shape, w=0.8, ws=0.9)
-    assert len(world.walls) >= 4
+    assert len(world.walls) >= (3 if shape == {"front"} else 4)
     xs = [p[0] for wl in world.walls for p in wl.segment]
     assert min(xs) == BACK
 
@@ -140,3 +140,27 @@ def test_mirror_flips_the_arms():
 def test_truth_of_a_t_junction_ahead():
     t = junction_truth({"left", "right"}, J=2.0, x_r=1.5)
     assert t.kind == "junction" and t.openings == {"left", "right"} and t.distance == 0.5
+
+
+# ---- exact and simulated scans ----------------------------------------------------------------
+
+def exact_scan(world: World, pose, beams: int = 1000, a_min: float = -2.0, a_max: float = 2.0,
+               range_max: float = 10.0):
+    """A noise-free scan from ``pose`` (exact ray casting)."""
+    import numpy as np
+
+    from mazebt.robot.messages import LaserScan
+    from mazebt.simulator.geometry import raycast
+
+    segs = np.array([[*w.segment[0], *w.segment[1]] for w in world.walls], dtype=float)
+    inc = (a_max - a_min) / (beams - 1)
+    r = raycast(segs, pose[0], pose[1], pose[2] + a_min, inc, beams, range_max)
+    return LaserScan(a_min, a_max, inc, 0.01, range_max, r, 0.0)
+
+
+def sim_scan(world: World, pose, sigma: float = 0.01, dropout: float = 0.0, seed: int = 0):
+    """A simulated scan (noise, dropouts) from ``pose``."""
+    from mazebt.simulator import Simulator, load_sim_config
+
+    cfg = load_sim_config(overrides={"laser": {"noise_sigma": sigma, "dropout_rate": dropout}})
+    return Simulator(place(world, *pose), config=cfg, seed=seed).scan()

@@ -115,6 +115,9 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
         dev = fold(f["alpha"][top] - e_z, w)
         e_z = float(fold(e_z + float(wts @ dev) / float(wts.sum()), w))
         fits = {k: v[top] for k, v in f.items()}
+    if not fits:
+        # The strongest cell is no wall (no line long and straight enough): clutter.
+        return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)
     flags = set()
     if abs(e_z) > math.radians(cfg.large_misalignment_deg):
         flags.add(Quality.LARGE_MISALIGNMENT)

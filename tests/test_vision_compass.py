@@ -1,0 +1,75 @@
+"""Compass: misalignment from synthetic (exact) and simulated scans, and its quality flags."""
+
+import math
+
+import numpy as np
+import pytest
+from test_vision_scenes import exact_scan, junction_world, sim_scan
+
+from mazebt.vision import Quality, load_vision_config
+from mazebt.vision.compass import compass, fold
+from mazebt.vision.points import beams_from_scan
+
+CFG = load_vision_config()
+
+
+def _compass(scan):
+    b = beams_from_scan(scan, CFG.scan)
+    return compass(b.x, b.y, CFG.compass)
+
+
+@pytest.mark.parametrize("deg", [-15, -7.5, -1, 0, 2, 9, 15])
+def test_exact_corridor_gives_minus_heading(deg):
+    world = junction_world({"left", "front"}, w=1.0, ws=0.8)
+    r = _compass(exact_scan(world, (1.0, 0.1, math.radians(deg))))
+    assert r.misalignment is not None
+    assert abs(math.degrees(r.misalignment) + deg) < 0.05
+    assert not r.flags
+
+
+@pytest.mark.parametrize("deg", [-14, -5, 3, 12])
+def test_noisy_scan_within_the_one_degree_target(deg):
+    world = junction_world({"left", "right"}, w=0.8, ws=1.0)
+    r = _compass(sim_scan(world, (1.2, -0.1, math.radians(deg)), sigma=0.03, dropout=0.05,
+                          seed=deg + 100))
+    assert abs(math.degrees(r.misalignment) + deg) < 1.0
+
+
+def test_headings_a_world_angle_apart_read_the_same():
+    world = junction_world({"front"}, w=1.0)
+    a = _compass(exact_scan(world, (0.0, 0.0, math.radians(5))))
+    b = _compass(exact_scan(world, (0.0, 0.0, math.radians(95))))  # facing the side wall
+    assert abs(a.misalignment - b.misalignment) < math.radians(0.1)
+
+
+def test_large_misalignment_is_flagged():
+    world = junction_world({"front"}, w=1.0)
+    r = _compass(exact_scan(world, (0.0, 0.0, math.radians(35))))
+    assert Quality.LARGE_MISALIGNMENT in r.flags
+    # 35 degrees folds to -55 + 90: the compass sees -35 + 90 = 55 -> -35 (its best guess).
+    assert abs(abs(math.degrees(r.misalignment)) - 35) < 0.1
+
+
+def test_too_few_points_and_no_line():
+    assert _compass_xy(np.zeros(3), np.zeros(3)).flags == {Quality.TOO_FEW_POINTS}
+    rng = np.random.default_rng(0)
+    # Clutter scattered over the trust area: no straight wall anywhere.
+    r = _compass_xy(rng.uniform(-2.5, 2.5, 300), rng.uniform(-2.5, 2.5, 300))
+    assert r.misalignment is None and Quality.NO_STRONG_LINE in r.flags
+
+
+def _compass_xy(x, y):
+    return compass(x, y, CFG.compass)
+
+
+def test_a_dense_blob_in_front_does_not_win():
+    """A wall 0.12 m ahead gives hundreds of points within a few cm: all angles get its votes."""
+    world = junction_world(set(), w=1.0, ws=1.0)        # dead end: end wall at x = 3.0
+    r = _compass(sim_scan(world, (2.78, 0.3, math.radians(4)), sigma=0.02, seed=3))
+    assert abs(math.degrees(r.misalignment) + 4) < 1.0
+
+
+def test_fold():
+    w = math.pi / 2
+    assert math.isclose(fold(math.radians(80), w), math.radians(-10))
+    assert math.isclose(fold(math.radians(-50), w), math.radians(40))
