@@ -2,15 +2,15 @@
 
 Run from the repository root with the project's Python::
 
-    /tmp/v/bin/python benchmarks/bench_simulator.py            # full run (about 2 to 4 minutes)
+    /tmp/v/bin/python benchmarks/bench_simulator.py            # full run (3 to 6 minutes)
     /tmp/v/bin/python benchmarks/bench_simulator.py --quick    # fewer rounds, a smoke test
     /tmp/v/bin/python benchmarks/bench_simulator.py --no-irsim # mazebt only
     /tmp/v/bin/python benchmarks/bench_simulator.py --check    # ray caster and clearance against
                                                                # a brute-force reference
 
-IR-SIM is installed on first use into ``benchmarks/.venv-irsim`` (a plain venv with ``ir-sim==2.12.0``
-and its dependencies from PyPI) and runs in a worker subprocess of that venv; mazebt runs in this
-process. Both are timed alternately, round by round, in the same run.
+IR-SIM is installed on first use into ``benchmarks/.venv-irsim`` (a plain venv with
+``ir-sim==2.12.0`` and its dependencies from PyPI) and runs in a worker subprocess of that venv;
+mazebt runs in this process. Both are timed alternately, round by round, in the same run.
 
 The scene (the same for both simulators):
 
@@ -27,8 +27,9 @@ than CPU times. Each figure is the median over the rounds; the ratio is the medi
 ratios, since the two simulators of one round run back to back under the same load.
 
 One mazebt step is ``Simulator.step()`` (motion, acceleration limits, collision check, odometry,
-events, judging) plus ``Simulator.scan()`` (all 1000 beams; the time advances every step, so the scan
-cache never serves it). One IR-SIM step is ``env.step([vx, vy])`` (kinematics, collision check, lidar).
+events, judging) plus ``Simulator.scan()`` (all 1000 beams; the time advances every step, so the
+scan cache never serves it). One IR-SIM step is ``env.step([vx, vy])`` (kinematics, collision
+check, lidar).
 
 Scaling: the maze is tiled 2 x 2 and 4 x 4 (4x and 16x the walls at the same density, 300 and 1200
 segments), with the robot in a central tile.
@@ -112,9 +113,10 @@ def base_maze(seed: int = MAZE_SEED) -> tuple[list[tuple[float, float, float, fl
             segs.append(((i + 1) * CELL, j * CELL, (i + 1) * CELL, (j + 1) * CELL))
         else:
             segs.append((i * CELL, (j + 1) * CELL, (i + 1) * CELL, (j + 1) * CELL))
+    side = n * CELL
     for k in range(n):
-        segs += [(k * CELL, 0.0, (k + 1) * CELL, 0.0), (k * CELL, n * CELL, (k + 1) * CELL, n * CELL),
-                 (0.0, k * CELL, 0.0, (k + 1) * CELL), (n * CELL, k * CELL, n * CELL, (k + 1) * CELL)]
+        a, b = k * CELL, (k + 1) * CELL
+        segs += [(a, 0.0, b, 0.0), (a, side, b, side), (0.0, a, 0.0, b), (side, a, side, b)]
     assert len(segs) == TARGET_WALLS, len(segs)
     return segs, start
 
