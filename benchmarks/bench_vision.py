@@ -177,7 +177,7 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
     per_family: dict[str, list[bool]] = defaultdict(list)
     per_band: dict[str, list[bool]] = defaultdict(list)
     failures = []
-    compass_err, times, dist_err = [], [], []
+    compass_err, times, wall_times, dist_err = [], [], [], []
     door_right, door_false_pos = [], []
     lm = {m: {"err": [], "time": [], "count": []} for m in ("split_merge", "hough")}
     skipped = 0
@@ -199,9 +199,16 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
             return dict(world=world, scan=sim.scan(), sim_cfg=sim_cfg)
         scan = sim.scan()
         perceive(scan, cfg)  # warm caches
-        t0 = time.perf_counter()
-        p = perceive(scan, cfg)
-        times.append(time.perf_counter() - t0)
+        # CPU time of this process (other jobs on a loaded machine do not count) and wall time;
+        # the best of three runs of the same scan removes one-off cache and scheduler noise.
+        best_cpu = best_wall = math.inf
+        for _ in range(3):
+            t0, c0 = time.perf_counter(), time.process_time()
+            p = perceive(scan, cfg)
+            best_wall = min(best_wall, time.perf_counter() - t0)
+            best_cpu = min(best_cpu, time.process_time() - c0)
+        times.append(best_cpu)
+        wall_times.append(best_wall)
         j = p.junction
         got_kind = j.kind.value
         confusion[c.kind][got_kind] += 1
@@ -245,12 +252,17 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
             lm[m]["time"].append(time.perf_counter() - t0)
             lm[m]["err"] += _line_errors(lines, truth)
             lm[m]["count"].append(len(lines))
+    try:
+        load = Path("/proc/loadavg").read_text().split()[0]
+    except OSError:
+        load = "n/a"
     decision = [ok for f, v in per_family.items() if f not in ("corridor", "exit") for ok in v]
     return dict(confusion=confusion, per_family=per_family, per_band=per_band,
                 failures=failures, compass=np.array(compass_err), times=np.array(times),
+                wall_times=np.array(wall_times),
                 dist=np.array(dist_err), door_right=door_right, door_fp=door_false_pos,
                 lm=lm, decision=decision, skipped=skipped, compass_none=compass_none,
-                door_fail=door_fail, cases=len(cases), n=n, seed=seed)
+                door_fail=door_fail, load=load, cases=len(cases), n=n, seed=seed)
 
 
 def _pct(a, q):
@@ -302,8 +314,11 @@ def report(r: dict) -> str:
     out.append(f"Door candidate right on dead ends: {sum(r['door_right'])}/{len(r['door_right'])};"
                f" false door candidates elsewhere: {sum(r['door_fp'])}/{len(r['door_fp'])}")
     t = r["times"] * 1e3
-    out.append(f"Time per 1000-beam scan, all vision steps (perceive): p50 {_pct(t, 50):.3f} ms, "
-               f"p99 {_pct(t, 99):.3f} ms, max {t.max():.3f} ms")
+    tw = r["wall_times"] * 1e3
+    out.append(f"Time per 1000-beam scan, all vision steps (perceive), CPU time: p50 "
+               f"{_pct(t, 50):.3f} ms, p99 {_pct(t, 99):.3f} ms, max {t.max():.3f} ms; wall time: "
+               f"p50 {_pct(tw, 50):.3f} ms, p99 {_pct(tw, 99):.3f} ms (load average during the "
+               f"run: {r['load']})")
     out.append("")
     out.append("Wall landmarks (each extracted line against the true wall nearest its midpoint)")
     out.append("")

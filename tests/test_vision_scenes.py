@@ -2,7 +2,7 @@
 
 A scene is a main corridor along +x (width ``w``, back end closed at x = -3) meeting a decision
 point whose side arms span ``[J, J + ws]`` in x. ``shape`` names the arms: any of "left",
-"right", "front" (none: a dead end at x = J + ws... no arms and no front is a dead end). The
+"right", "front" (no arms and no front: a dead end, its end wall at x = J + ws). The
 ``jog`` variant shifts the corridor after the junction sideways (the side arm's far wall no longer
 lines up with the main corridor's walls: the parallel-wall-offset junction); ``stagger`` moves the
 right arm along x relative to the left one. ``mirror`` flips y (left <-> right).

@@ -8,9 +8,9 @@ Method (after the seed's compass function, refined by a line fit):
    rotated copies ``alpha + k W`` share one accumulator row, so every wall of the world votes for
    the same folded angle.
 2. The strongest cell gives the coarse folded angle alpha*.
-3. The strongest p-peaks at each ``alpha* + k W`` are refined by total least squares on their
-   inliers (|p_i - p| < inlier distance); the misalignment is their count-weighted mean, each
-   folded into [-W/2, W/2) (done twice, the second time around the first estimate):
+3. The peak cell's wall is fit by total least squares (a better angle than the cell's), then
+   the strongest p-peaks at each ``e + k W`` are fit on their inliers (|p_i - p| < inlier
+   distance); the misalignment is their count-weighted mean, each folded into [-W/2, W/2):
 
        e_z = sum_j n_j fold(alpha_j) / sum_j n_j,   fold(a) = ((a + W/2) mod W) - W/2.
 
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mazebt.vision.config import CompassConfig
-from mazebt.vision.lines import LineFit, lines_at_angles
+from mazebt.vision.lines import LineFit, fit_line, lines_at_angles
 from mazebt.vision.perception import Quality
 
 
@@ -94,21 +94,30 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
     if votes * cfg.vote_stride < cfg.min_line_points:
         return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)
     a_star = float(base[best // n_p])
+    p_star = (best % n_p) * cfg.p_step_m - pmax
     e_z = float(fold(a_star, w))
+    # Pass 1: the peak cell's own wall (the family that holds most points at p*), fit by total
+    # least squares, turns the coarse angle into a good one cheaply.
+    sel = None
+    for k in range(k_fam):
+        a = a_star + k * w
+        m = np.abs(xt * math.cos(a) + yt * math.sin(a) - p_star) < 1.5 * cfg.inlier_m
+        if sel is None or m.sum() > sel.sum():
+            sel = m
+    first = fit_line(xt[sel], yt[sel])
+    if first is not None and first.length >= cfg.min_line_length_m and \
+            abs(float(fold(first.alpha - a_star, w))) <= step:
+        e_z = float(fold(first.alpha, w))
+    # Pass 2: every strong line at the refined angles; inliers around a good angle keep long
+    # walls' bands whole (around the coarse one they would be truncated and biased).
     fits: dict = {}
-    # Two passes: inliers taken around the coarse angle can truncate a long wall's band and bias
-    # its fit toward alpha*; the second pass takes them around the first refined angle.
-    for _ in range(2):
-        fams = e_z + w * np.arange(k_fam)
-        f = lines_at_angles(xt, yt, fams, cfg.p_step_m, cfg.inlier_m, cfg.min_line_points, None)
-        if len(f["n"]) == 0:
-            break
-        # Only real walls: long enough and at the angle searched (a band across a perpendicular
-        # wall near the robot holds many points but is a short, wrongly turned stub).
-        good = np.flatnonzero((f["t_max"] - f["t_min"] >= cfg.min_line_length_m)
-                              & (np.abs(fold(f["alpha"] - e_z, w)) <= step))
-        if len(good) == 0:
-            break
+    fams = e_z + w * np.arange(k_fam)
+    f = lines_at_angles(xt, yt, fams, cfg.p_step_m, cfg.inlier_m, cfg.min_line_points, None)
+    # Only real walls: long enough and at the angle searched (a band across a perpendicular
+    # wall near the robot holds many points but is a short, wrongly turned stub).
+    good = np.flatnonzero((f["t_max"] - f["t_min"] >= cfg.min_line_length_m)
+                          & (np.abs(fold(f["alpha"] - e_z, w)) <= step))
+    if len(good):
         top = good[np.argsort(-f["n"][good])][:cfg.max_lines]
         wts = f["n"][top]
         # Average deviations from the current angle (not folded angles, which wrap at +-W/2).

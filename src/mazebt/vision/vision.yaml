@@ -9,8 +9,8 @@ scan:
 compass:
   world_angle_deg: 90.0     # walls cross at multiples of this angle
   trust_half_m: 2.5         # half side of the robot-aligned square whose points vote
-  angle_step_deg: 2.0       # Hough resolution in alpha (the peak is refined by a line fit)
-  vote_stride: 3            # every n-th point votes (the coarse peak needs no more; fits use all)
+  angle_step_deg: 3.0       # Hough resolution in alpha (the peak is refined by a line fit)
+  vote_stride: 4            # every n-th point votes (the coarse peak needs no more; fits use all)
   p_step_m: 0.03            # Hough resolution in p
   min_points: 30            # fewer points in the trust area: TOO_FEW_POINTS
   min_line_points: 25       # the strongest Hough cell needs this many votes (each weighs its
