@@ -9,7 +9,7 @@ from mazebt.bt.leaves.choice import ChooseOpening
 from mazebt.bt.leaves.motion import (
     FollowCorridor, LeaveExit, SafetyGuard, Stop, TakeTurn, TurnAround,
 )
-from mazebt.robot.messages import STOP, BaseReference, Odometry
+from mazebt.robot.messages import STOP, BaseReference, LaserScan, Odometry
 from mazebt.vision.perception import JunctionKind, Opening
 
 
@@ -163,3 +163,47 @@ def test_choose_opening_follows_preference():
     assert b.chosen_opening is Opening.RIGHT
     b.put(perception=perception(JunctionKind.JUNCTION, ["front"], distance=0.3))
     assert tick(ChooseOpening(preference=["right", "left"])) == Status.FAILURE
+
+
+def test_safety_guard_remembers_a_wall_in_the_blind_cone_behind():
+    """A wall seen, then left behind the laser's 4 rad field, still stops a rotation into it."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    b = Board()
+    guard = SafetyGuard()
+    # Facing the wall: it stands 0.14 m behind where the robot's rear will be after turning round.
+    wall = scan_from_points(lambda a: np.where(np.abs(a) < 1.2, 0.24 / np.maximum(np.cos(a), 1e-3),
+                                               np.inf))
+    b.put(scan=wall, odometry=Odometry(0.0, 0.0, 0.0, 0.0), command=BaseReference(0, 0, 0))
+    tick(guard)
+    # Turned round (pi): the wall is now straight behind, outside the field of view.
+    empty = scan_from_points(lambda a: np.full_like(a, np.inf))
+    b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, empty.ranges, 0.5),
+          odometry=Odometry(0.0, 0.0, math.pi, 0.5), command=BaseReference(-0.5, 0.0, 0.0))
+    tick(guard)
+    assert b.command_safe.vx > -0.25  # backing into the remembered wall is cut
+    fresh = SafetyGuard(name="no_memory", memory_s=0.0)
+    tick(fresh)
+    assert b.command_safe.vx == -0.5  # without memory the wall is invisible
+
+
+def test_safety_guard_never_lets_one_point_go_deeper():
+    """Close to one wall, a turn that swings another corner toward a second wall is refused."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    b = Board()
+    # Walls 0.22 m to the left and 0.12 m ahead: both already inside the grown box.
+    def fn(a):
+        s, c = np.sin(a), np.cos(a)
+        with np.errstate(divide="ignore"):
+            left = np.where(s > 1e-6, 0.22 / s, np.inf)
+            front = np.where(c > 1e-6, 0.12 / c, np.inf)
+        return np.minimum(left, front)
+
+    b.put(scan=scan_from_points(fn), command=BaseReference(0.0, 0.0, 1.2))
+    tick(SafetyGuard(memory_s=0.0))
+    assert abs(b.command_safe.omega) < 0.2

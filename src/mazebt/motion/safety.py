@@ -26,11 +26,49 @@ def scan_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray) -> np
     return np.column_stack((r * np.cos(a), r * np.sin(a)))
 
 
+class PointMemory:
+    """Laser points of the last few scans kept in the odometry frame.
+
+    The laser sees 4 of the 2 pi radians around the robot; the cone behind it is blind. A turn
+    on the spot or a step sideways can swing the footprint's rear corners into a wall seen only
+    a moment ago, so the guard also checks recent points, moved into the current robot frame by
+    odometry (exact enough over a couple of seconds).
+
+    Args:
+        seconds: how long a point is remembered [s].
+        stride: keep every stride-th point of a scan (the walls are sampled densely anyway).
+    """
+
+    def __init__(self, seconds: float = 2.0, stride: int = 4):
+        self.seconds = seconds
+        self.stride = stride
+        self._scans: list[tuple[float, np.ndarray]] = []
+
+    def update(self, stamp: float, points: np.ndarray, pose, fov: tuple[float, float] = (-2.0, 2.0)
+               ) -> np.ndarray:
+        """Remember this scan's points (robot frame at ``pose``); return them plus the recent
+        points that now lie in the blind cone outside ``fov`` (inside it, this scan is what
+        counts: a door that opened is gone), all in the current robot frame."""
+        x, y, a = pose
+        c, s = math.cos(a), math.sin(a)
+        pts = points[:: self.stride]
+        world = np.column_stack((x + c * pts[:, 0] - s * pts[:, 1],
+                                 y + s * pts[:, 0] + c * pts[:, 1]))
+        self._scans = [(t, p) for t, p in self._scans if stamp - t <= self.seconds]
+        self._scans.append((stamp, world))
+        old = np.concatenate([p for _, p in self._scans[:-1]]) if len(self._scans) > 1 \
+            else np.zeros((0, 2))
+        dx, dy = old[:, 0] - x, old[:, 1] - y
+        back = np.column_stack((c * dx + s * dy, -s * dx + c * dy))
+        bearing = np.arctan2(back[:, 1], back[:, 0])
+        back = back[(bearing < fov[0]) | (bearing > fov[1])]
+        return np.concatenate((points, back))
+
+
 def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float) -> np.ndarray:
-    """For each horizon time in ``t``, how deep the deepest point sits inside the box (<=0: clear)."""
-    # Pose after time t under constant body velocity (small-angle exact enough over a horizon).
+    """How deep each point sits inside the box at each horizon time, ``(len(t), N)`` (<=0: out)."""
+    # Pose after time t under constant body velocity (midpoint rule for the translation).
     th = ref.omega * t
-    # Midpoint rule for the translation in the start frame.
     cm, sm = np.cos(th / 2), np.sin(th / 2)
     px = t * (cm * ref.vx - sm * ref.vy)
     py = t * (sm * ref.vx + cm * ref.vy)
@@ -39,8 +77,7 @@ def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: floa
     dy = points[None, :, 1] - py[:, None]
     lx = c[:, None] * dx + s[:, None] * dy
     ly = -s[:, None] * dx + c[:, None] * dy
-    inside = np.minimum(hx - np.abs(lx), hy - np.abs(ly))
-    return inside.max(axis=1)
+    return np.minimum(hx - np.abs(lx), hy - np.abs(ly))
 
 
 def safe_reference(
@@ -71,12 +108,11 @@ def safe_reference(
         return ref, 1.0
     steps = int(params.steps)
     t = np.linspace(params.horizon / steps, params.horizon, steps)
-    now = _penetration(near, BaseReference(), np.zeros(1), hx, hy)[0]
+    # Points already inside the grown box may not get deeper; all others must stay out.
+    allowed = np.maximum(_penetration(near, BaseReference(), np.zeros(1), hx, hy)[0], 0.0) + 1e-9
 
     def ok_cmd(cmd: BaseReference) -> bool:
-        depth = _penetration(near, cmd, t, hx, hy)
-        # Already too close: allow motion that does not push deeper.
-        return bool(np.all(depth <= max(0.0, now) + 1e-9))
+        return bool(np.all(_penetration(near, cmd, t, hx, hy) <= allowed))
 
     def ok(k: float) -> bool:
         return ok_cmd(BaseReference(ref.vx * k, ref.vy * k, ref.omega * k))

@@ -15,7 +15,7 @@ from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.corridor import follow_corridor, front_distance
-from mazebt.motion.safety import safe_reference, scan_points
+from mazebt.motion.safety import PointMemory, safe_reference, scan_points
 from mazebt.motion.turn import TurnTracker, turn_path
 from mazebt.robot.messages import STOP, BaseReference
 from mazebt.vision.perception import JunctionKind, Opening
@@ -285,16 +285,26 @@ class SafetyGuard(Leaf):
     """
 
     TYPE = "safety_guard"
-    READS = (keys.COMMAND, keys.SCAN, keys.ROBOT_CONFIG, keys.MOTION_CONFIG)
+    READS = (keys.COMMAND, keys.SCAN, keys.ODOMETRY, keys.ROBOT_CONFIG, keys.MOTION_CONFIG)
     WRITES = (keys.COMMAND_SAFE,)
+    PARAMS = (Param("memory_s", float, 2.0, "how long points seen before are kept, so the blind "
+                    "cone behind the laser is covered [s]", minimum=0.0),)
+
+    def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
+        super().__init__(name, remap, **params)
+        self._memory = PointMemory(self.p.memory_s)
 
     def update(self) -> Status:
-        cmd, scan = self.get("command", STOP), self.get("scan")
+        cmd, scan, odom = self.get("command", STOP), self.get("scan"), self.get("odometry")
         robot, motion = self.get("robot_config"), self.get("motion_config")
         if scan is None or robot is None or motion is None:
             self.set("command_safe", STOP)
             return Status.RUNNING
-        safe, k = safe_reference(cmd, _points(scan), robot.footprint, motion.safety)
+        points = _points(scan)
+        if odom is not None:
+            points = self._memory.update(scan.stamp, points, (odom.x, odom.y, odom.a),
+                                         (scan.angle_min, scan.angle_max))
+        safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
         self.set("command_safe", safe)
         self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
         return Status.RUNNING
