@@ -54,7 +54,8 @@ def fold(a: np.ndarray | float, w: float) -> np.ndarray | float:
 
 
 def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
-    """Misalignment from the points of one scan (robot frame).
+    """Misalignment from the points of one scan (robot frame): :func:`coarse_angle` on the
+    trust area's points, then :func:`refine_angle` with the lines found there.
 
     Args:
         x, y: valid scan points [m].
@@ -63,11 +64,38 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
     Returns:
         A :class:`CompassResult`; never raises for few or no points.
     """
+    xt, yt = trust_points(x, y, cfg)
+    e1, flags, votes = coarse_angle(xt, yt, cfg)
+    if e1 is None:
+        return CompassResult(None, flags, votes=votes)
+    w = math.radians(cfg.world_angle_deg)
+    fams = e1 + w * np.arange(max(1, int(round(math.pi / w))))
+    f = lines_at_angles(xt, yt, fams, cfg.p_step_m, cfg.inlier_m, cfg.min_line_points, None)
+    return refine_angle(e1, f, votes, cfg)
+
+
+def trust_points(x: np.ndarray, y: np.ndarray, cfg: CompassConfig
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The points inside the trust area (a robot-aligned square around the laser)."""
     h = cfg.trust_half_m
     m = (np.abs(x) <= h) & (np.abs(y) <= h)
-    xt, yt = x[m], y[m]
+    return x[m], y[m]
+
+
+def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
+                 ) -> tuple[float | None, frozenset[Quality], int]:
+    """Steps 1 and 2 plus a first fit: the folded angle of the strongest wall.
+
+    Args:
+        xt, yt: the trust area's points.
+        cfg: compass settings.
+
+    Returns:
+        ``(e_1, flags, votes)``; ``e_1`` is None (with a flag) when there is no strong line.
+    """
     if len(xt) < cfg.min_points:
-        return CompassResult(None, frozenset({Quality.TOO_FEW_POINTS}))
+        return None, frozenset({Quality.TOO_FEW_POINTS}), 0
+    h = cfg.trust_half_m
     w = math.radians(cfg.world_angle_deg)
     k_fam = max(1, int(round(math.pi / w)))
     step = math.radians(cfg.angle_step_deg)
@@ -92,12 +120,12 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
     best = int(acc.argmax())
     votes = int(acc[best])
     if votes * cfg.vote_stride < cfg.min_line_points:
-        return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)
+        return None, frozenset({Quality.NO_STRONG_LINE}), votes
     a_star = float(base[best // n_p])
     p_star = (best % n_p) * cfg.p_step_m - pmax
     e_z = float(fold(a_star, w))
-    # Pass 1: the peak cell's own wall (the family that holds most points at p*), fit by total
-    # least squares, turns the coarse angle into a good one cheaply.
+    # The peak cell's own wall (the family that holds most points at p*), fit by total least
+    # squares, turns the coarse angle into a good one cheaply.
     sel = None
     for k in range(k_fam):
         a = a_star + k * w
@@ -108,30 +136,40 @@ def compass(x: np.ndarray, y: np.ndarray, cfg: CompassConfig) -> CompassResult:
     if first is not None and first.length >= cfg.min_line_length_m and \
             abs(float(fold(first.alpha - a_star, w))) <= step:
         e_z = float(fold(first.alpha, w))
-    # Pass 2: every strong line at the refined angles; inliers around a good angle keep long
-    # walls' bands whole (around the coarse one they would be truncated and biased).
-    fits: dict = {}
-    fams = e_z + w * np.arange(k_fam)
-    f = lines_at_angles(xt, yt, fams, cfg.p_step_m, cfg.inlier_m, cfg.min_line_points, None)
-    # Only real walls: long enough and at the angle searched (a band across a perpendicular
-    # wall near the robot holds many points but is a short, wrongly turned stub).
+    return e_z, frozenset(), votes
+
+
+def refine_angle(e1: float, f: dict[str, np.ndarray], votes: int,
+                 cfg: CompassConfig) -> CompassResult:
+    """Step 3: the count-weighted mean angle of the strong lines found at ``e_1 + k W``.
+
+    Args:
+        e1: the coarse angle from :func:`coarse_angle`.
+        f: lines from :func:`~mazebt.vision.lines.lines_at_angles` at ``e_1 + k W``; inliers
+            taken around a good angle keep long walls' bands whole (around the Hough cell's
+            angle they would be truncated and biased).
+        votes: the Hough peak's votes (reported).
+        cfg: compass settings.
+    """
+    w = math.radians(cfg.world_angle_deg)
+    step = math.radians(cfg.angle_step_deg)
+    # Only real walls: long enough, supported enough and at the angle searched (a band across a
+    # perpendicular wall near the robot holds many points but is a short, wrongly turned stub).
     good = np.flatnonzero((f["t_max"] - f["t_min"] >= cfg.min_line_length_m)
-                          & (np.abs(fold(f["alpha"] - e_z, w)) <= step))
-    if len(good):
-        top = good[np.argsort(-f["n"][good])][:cfg.max_lines]
-        wts = f["n"][top]
-        # Average deviations from the current angle (not folded angles, which wrap at +-W/2).
-        dev = fold(f["alpha"][top] - e_z, w)
-        e_z = float(fold(e_z + float(wts @ dev) / float(wts.sum()), w))
-        fits = {k: v[top] for k, v in f.items()}
-    if not fits:
+                          & (f["n"] >= cfg.min_line_points)
+                          & (np.abs(fold(f["alpha"] - e1, w)) <= step))
+    if len(good) == 0:
         # The strongest cell is no wall (no line long and straight enough): clutter.
         return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)
+    top = good[np.argsort(-f["n"][good])][:cfg.max_lines]
+    wts = f["n"][top]
+    # Average deviations from e_1 (not folded angles, which wrap at +-W/2).
+    dev = fold(f["alpha"][top] - e1, w)
+    e_z = float(fold(e1 + float(wts @ dev) / float(wts.sum()), w))
     flags = set()
     if abs(e_z) > math.radians(cfg.large_misalignment_deg):
         flags.add(Quality.LARGE_MISALIGNMENT)
-    lines = tuple(LineFit(float(fits["alpha"][i]), float(fits["p"][i]),
-                          float(fits["sigma_alpha"][i]), float(fits["sigma_p"][i]),
-                          float(fits["t_min"][i]), float(fits["t_max"][i]), int(fits["n"][i]),
-                          float(fits["rms"][i])) for i in range(len(fits.get("n", []))))
+    lines = tuple(LineFit(float(f["alpha"][i]), float(f["p"][i]), float(f["sigma_alpha"][i]),
+                          float(f["sigma_p"][i]), float(f["t_min"][i]), float(f["t_max"][i]),
+                          int(f["n"][i]), float(f["rms"][i])) for i in top)
     return CompassResult(e_z, frozenset(flags), lines, votes)

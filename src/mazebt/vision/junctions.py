@@ -189,16 +189,13 @@ def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
     nx, ny = g.shape
     if s > nx or s > ny:
         return None
-    free = np.zeros((nx + 1, ny + 1), dtype=np.int32)
-    occ = np.zeros((nx + 1, ny + 1), dtype=np.int32)
-    free[1:, 1:] = (g == FREE).cumsum(0).cumsum(1)
-    occ[1:, 1:] = (g == OCCUPIED).cumsum(0).cumsum(1)
-
-    def box_sum(t: np.ndarray) -> np.ndarray:
-        return t[s:, s:] - t[:-s, s:] - t[s:, :-s] + t[:-s, :-s]   # (nx-s+1, ny-s+1)
-
-    fs, os_ = box_sum(free), box_sum(occ)
-    ok = (os_ == 0) & (fs >= cfg.open_space_free_fraction * s * s)
+    # One summed-area table counts both: free cells weigh 1, occupied ones 2**16.
+    big = 1 << 16
+    code = (g == FREE).astype(np.int64) + (g == OCCUPIED).astype(np.int64) * big
+    t = np.zeros((nx + 1, ny + 1), dtype=np.int64)
+    t[1:, 1:] = code.cumsum(0).cumsum(1)
+    box = t[s:, s:] - t[:-s, s:] - t[s:, :-s] + t[:-s, :-s]   # (nx-s+1, ny-s+1)
+    ok = (box < big) & (box >= cfg.open_space_free_fraction * s * s)
     # Squares starting from just behind the robot to reach ahead, spanning the robot's line or
     # coming within half the box of it (beside the robot).
     i_lo = mm.ix(-cfg.box_depth_m)

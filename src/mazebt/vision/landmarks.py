@@ -24,6 +24,9 @@ from mazebt.vision.lines import LineFit, fit_line, lines_at_angles
 from mazebt.vision.perception import WallLine
 from mazebt.vision.points import Beams
 
+HOUGH_P_STEP = 0.03   # [m] p-histogram bin, as the compass's
+HOUGH_INLIER = 0.04   # [m] support band around a peak, as the compass's
+
 
 def extract(beams: Beams, e_z: float | None, world_angle: float, cfg: LandmarkConfig,
             method: str | None = None) -> tuple[WallLine, ...]:
@@ -39,9 +42,8 @@ def extract(beams: Beams, e_z: float | None, world_angle: float, cfg: LandmarkCo
     if beams.count < cfg.min_points:
         return ()
     if method == "hough" and e_z is not None:
-        fits = _hough(beams, e_z, world_angle, cfg)
-    else:
-        fits = _split_merge(beams, cfg)
+        return from_fits(hough_fits(beams, e_z, world_angle, cfg), cfg)
+    fits = _split_merge(beams, cfg)
     fits = [f for f in fits if f.n >= cfg.min_points and f.length >= cfg.min_length_m]
     fits.sort(key=lambda f: -f.length)
     return tuple(_wall(f) for f in fits[:cfg.max_lines])
@@ -107,9 +109,19 @@ def _split_merge(beams: Beams, cfg: LandmarkConfig) -> list[LineFit]:
     return [f for _, _, f in merged]
 
 
-def _hough(beams: Beams, e_z: float, w: float, cfg: LandmarkConfig) -> list[LineFit]:
+def hough_fits(beams: Beams, e_z: float, w: float, cfg: LandmarkConfig) -> dict[str, np.ndarray]:
+    """All wall pieces at the compass's angles ``e_z + k W`` (arrays, see ``lines_at_angles``)."""
     angles = e_z + w * np.arange(max(1, int(round(math.pi / w))))
-    f = lines_at_angles(beams.x, beams.y, angles, 0.03, 0.04, cfg.min_points, cfg.hough_gap_m)
-    return [LineFit(float(f["alpha"][i]), float(f["p"][i]), float(f["sigma_alpha"][i]),
-                    float(f["sigma_p"][i]), float(f["t_min"][i]), float(f["t_max"][i]),
-                    int(f["n"][i]), float(f["rms"][i])) for i in range(len(f["n"]))]
+    return lines_at_angles(beams.x, beams.y, angles, HOUGH_P_STEP, HOUGH_INLIER, cfg.min_points,
+                           cfg.hough_gap_m)
+
+
+def from_fits(f: dict[str, np.ndarray], cfg: LandmarkConfig) -> tuple[WallLine, ...]:
+    """Wall landmarks from fitted pieces: enough support and extent, longest first."""
+    length = f["t_max"] - f["t_min"]
+    keep = np.flatnonzero((f["n"] >= cfg.min_points) & (length >= cfg.min_length_m))
+    keep = keep[np.argsort(-length[keep])][:cfg.max_lines]
+    return tuple(_wall(LineFit(float(f["alpha"][i]), float(f["p"][i]),
+                               float(f["sigma_alpha"][i]), float(f["sigma_p"][i]),
+                               float(f["t_min"][i]), float(f["t_max"][i]), int(f["n"][i]),
+                               float(f["rms"][i]))) for i in keep)

@@ -15,10 +15,10 @@ import numpy as np
 
 from mazebt.robot.messages import LaserScan
 from mazebt.vision.centring import centre_error, is_exit
-from mazebt.vision.compass import compass
+from mazebt.vision.compass import CompassResult, coarse_angle, compass, refine_angle, trust_points
 from mazebt.vision.config import VisionConfig, load_vision_config
 from mazebt.vision.junctions import Analysis, analyse
-from mazebt.vision.landmarks import extract
+from mazebt.vision.landmarks import extract, from_fits, hough_fits
 from mazebt.vision.minimap import Minimap, build_minimap
 from mazebt.vision.perception import Junction, JunctionKind, Perception, Quality
 from mazebt.vision.points import Beams, beams_from_scan
@@ -57,7 +57,27 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
         flags |= {Quality.NO_STRONG_LINE, Quality.NO_CORRIDOR}
         return Perception(scan.stamp, None, None, Junction(JunctionKind.DEAD_END), False, (),
                           frozenset(flags), min_range), None, None
-    comp = compass(beams.x, beams.y, cfg.compass)
+    w = math.radians(cfg.compass.world_angle_deg)
+    if cfg.landmarks.method == "hough":
+        # The compass's refinement and the landmarks share one line search over all points at
+        # the coarse angle; the compass keeps the pieces inside its trust area.
+        xt, yt = trust_points(beams.x, beams.y, cfg.compass)
+        e1, cflags, votes = coarse_angle(xt, yt, cfg.compass)
+        if e1 is None:
+            comp = CompassResult(None, cflags, votes=votes)
+            lines: tuple = ()
+        else:
+            f = hough_fits(beams, e1, w, cfg.landmarks)
+            h = cfg.compass.trust_half_m
+            mid = 0.5 * (f["t_min"] + f["t_max"])
+            mx = f["p"] * np.cos(f["alpha"]) - mid * np.sin(f["alpha"])
+            my = f["p"] * np.sin(f["alpha"]) + mid * np.cos(f["alpha"])
+            inside = (np.abs(mx) <= h) & (np.abs(my) <= h)
+            comp = refine_angle(e1, {k: v[inside] for k, v in f.items()}, votes, cfg.compass)
+            lines = from_fits(f, cfg.landmarks)
+    else:
+        comp = compass(beams.x, beams.y, cfg.compass)
+        lines = extract(beams, comp.misalignment, w, cfg.landmarks)
     flags |= comp.flags
     e_z = comp.misalignment
     mm = build_minimap(beams, e_z if e_z is not None else 0.0, cfg.minimap)
@@ -65,8 +85,6 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
     e_y = centre_error(mm, an.wall_left, an.wall_right, cfg.centring)
     if e_y is None:
         flags.add(Quality.NO_CORRIDOR)
-    w = math.radians(cfg.compass.world_angle_deg)
-    lines = extract(beams, e_z, w, cfg.landmarks)
     p = Perception(scan.stamp, e_z, e_y, an.junction, an.door_candidate, lines,
                    frozenset(flags), min_range, mm.grid, mm.cell)
     return p, mm, an
