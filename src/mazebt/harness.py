@@ -57,6 +57,8 @@ class RunResult:
     trajectory: np.ndarray            # (N, 4): t, x, y, theta (ground truth, per tick)
     odometry: np.ndarray              # (N, 3)
     log: SupervisorLog
+    graph: object = None                       # the robot's junction graph (its map frame)
+    map_to_world: tuple[float, float, float] = (0.0, 0.0, 0.0)  # map frame pose in the world
     files: dict[str, Path] = field(default_factory=dict)
 
 
@@ -132,10 +134,21 @@ def run(
                        sim_config)
     if error:
         summary["error"] = error.strip().splitlines()[-1]
-    result = RunResult(summary, np.array(traj).reshape(-1, 4), np.array(odo).reshape(-1, 3), log)
+    result = RunResult(summary, np.array(traj).reshape(-1, 4), np.array(odo).reshape(-1, 3), log,
+                       graph=world_model.graph, map_to_world=_map_to_world(w, world_model))
     if out is not None:
         result.files = write_run(result, w, root, Path(out), error, pictures)
     return result
+
+
+def _map_to_world(world, world_model) -> tuple[float, float, float]:
+    """Where the robot's map frame lies in the world (for pictures only: ground truth).
+
+    Odometry starts at the start pose; the map frame is odometry turned by the world model's
+    ``turn``, so world = start (+) R(-turn) map.
+    """
+    x, y, th = world.start
+    return (x, y, th - getattr(world_model, "turn", 0.0))
 
 
 def _summary(world, world_path, tree_path, seed, sim, log, outcome, wall, robot_config,
@@ -192,6 +205,10 @@ def write_run(result: RunResult, world, root, out: Path, error: str | None, pict
                if len(result.trajectory) else np.zeros((0, 7)), delimiter=",",
                header="t,x,y,theta,odom_x,odom_y,odom_a", comments="", fmt="%.4f")
     files["trajectory_csv"] = out / "trajectory.csv"
+    if result.graph is not None:
+        result.graph.save(out / "graph.json")
+        result.graph.write_graphml(out / "graph.graphml")
+        files["graph"] = out / "graph.json"
     if pictures:
         files.update({f"tree_{k}": v for k, v in
                       display.write_dumps(root, out, stem="tree", title=world.name).items()})
@@ -218,6 +235,8 @@ def draw_run(result: RunResult, world, path: Path) -> Path:
         if len(tr):
             sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=4, cmap="viridis", zorder=5)
             fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.7)
+        if result.graph is not None and len(result.graph):
+            _draw_graph(ax, result.graph, result.map_to_world)
         s = result.summary
         ratio = f", {s['time_ratio']:.2f} x oracle" if s.get("time_ratio") else ""
         ax.set_title(f"{s['world']}: {s['outcome']} in {s['time_s']:.1f} s{ratio}, "
@@ -228,6 +247,26 @@ def draw_run(result: RunResult, world, path: Path) -> Path:
     finally:
         plt.close(fig)
     return path
+
+
+def _draw_graph(ax, graph, pose) -> None:
+    """The junction graph (robot's map frame) drawn in the world frame of the picture."""
+    from matplotlib.transforms import Affine2D
+
+    before = (list(ax.lines), list(ax.collections), list(ax.texts))
+    graph.draw(ax)
+    t = Affine2D().rotate(pose[2]).translate(pose[0], pose[1])
+    for line in [a for a in ax.lines if a not in before[0]]:
+        line.set_data(*t.transform(np.column_stack(line.get_data())).T)
+    for coll in [a for a in ax.collections if a not in before[1]]:
+        coll.set_offsets(t.transform(coll.get_offsets()))
+    for text in [a for a in ax.texts if a not in before[2]]:
+        x, y = getattr(text, "xy", text.get_position())
+        wx, wy = t.transform((x, y))
+        if hasattr(text, "xy"):
+            text.xy = (wx, wy)
+        else:
+            text.set_position((wx, wy))
 
 
 def print_progress(line: str) -> None:

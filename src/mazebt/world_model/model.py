@@ -49,6 +49,7 @@ class WorldModel:
         self.compass_gain = compass_gain
         self.localiser = localiser
         self.pose: tuple[float, float, float] | None = None
+        self.turn = 0.0  # map frame = odometry frame turned by this [rad]
         self.odometry_m = 0.0
         self._last: Odometry | None = None
         self.bb = py_trees.blackboard.Client(name="WorldModel")
