@@ -139,29 +139,34 @@ def standin_extract(scan: LaserScan, split_m: float = 0.03, break_m: float = 0.1
         m = len(seg)
         res = float(sv[1] / math.sqrt(max(m - 2, 1)))
         sig_a = res / (length * math.sqrt(m / 12.0))
-        along = float(c @ tang)  # centroid's distance from the foot point along the line
-        sig_p = math.sqrt(res ** 2 / m + (along * sig_a) ** 2)
+        sig_p = res / math.sqrt(m)  # about the centroid, as mazebt.vision reports it
         st, en = c + s.min() * tang, c + s.max() * tang
         out.append(WallLine(alpha, p_, (float(st[0]), float(st[1])), (float(en[0]), float(en[1])),
                             m, sig_a, sig_p))
     return out
 
 
-def extractor():
-    """The vision package's landmark extractor when there is one, else the stand-in."""
-    try:
-        import mazebt.vision as vision
-        for name in ("extract_landmarks", "extract_walls", "extract_lines"):
-            fn = getattr(vision, name, None)
-            if callable(fn):
-                return fn, f"mazebt.vision.{name}"
-    except ImportError:
-        pass
+def extractor(which: str = "auto"):
+    """The landmark extractor: laser vision's (``mazebt.vision.perceive(scan).landmarks``) when
+    the package provides it, else the stand-in above.
+
+    Args:
+        which: ``vision``, ``standin`` or ``auto`` (vision when available).
+    """
+    if which in ("auto", "vision"):
+        try:
+            from mazebt.vision import load_vision_config, perceive
+            cfg = load_vision_config()
+            return (lambda scan: perceive(scan, cfg).landmarks), \
+                f"mazebt.vision.perceive ({cfg.landmarks.method})"
+        except ImportError:
+            if which == "vision":
+                raise
     return standin_extract, "stand-in split-and-merge (benchmark only)"
 
 
 # ---- one run ---------------------------------------------------------------------------------
-def run(drift: float, laps: float, seed: int, speed: float) -> dict:
+def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto") -> dict:
     """Drive ``laps`` rounds of the ring with distance drift ``drift`` and a heading drift."""
     robot = load_robot_config()
     config = load_sim_config(overrides={"odometry": {
@@ -170,7 +175,7 @@ def run(drift: float, laps: float, seed: int, speed: float) -> dict:
     sim = Simulator(parse_world(ring_world()), robot, config, seed=seed)
     start = sim.pose
     loc = Localiser()
-    extract, ext_name = extractor()
+    extract, ext_name = extractor(which)
     period = robot.period
     perimeter = 2 * (11.0 + 7.0)
     pos_e, head_e, pos_o, head_o, nees = [], [], [], [], []
@@ -220,10 +225,12 @@ def main() -> None:
     ap.add_argument("--laps", type=float, default=3.0, help="rounds of the 36 m ring")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--speed", type=float, default=0.45)
+    ap.add_argument("--extractor", choices=["auto", "vision", "standin"], default="auto",
+                    help="landmarks from mazebt.vision (auto: when available) or the stand-in")
     args = ap.parse_args()
     print(f"# bench_localisation  {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}  {machine()}")
     for d in args.drift:
-        r = run(d, args.laps, args.seed, args.speed)
+        r = run(d, args.laps, args.seed, args.speed, args.extractor)
         print(f"drift {100 * d:.0f} % + 0.01 rad/m: {r['distance_m']:.1f} m, {r['ticks']} ticks, "
               f"outcome {r['outcome']}, {r['walls']} walls mapped, extractor: {r['extractor']}")
         print(f"  estimate : position p95 {r['pos_p95']:.3f} m  max {r['pos_max']:.3f} m | "

@@ -19,8 +19,9 @@ State ``x = [x, y, theta]`` in the map frame (the start pose is the map origin).
    If the predicted distance is negative the robot sees the line from its other side, and h
    becomes ``(alpha_w - theta + pi, -(r_w - ...))`` (second row of H negated), so the prediction
    has the observation's convention ``p >= 0``. The residual wraps its angle; the measurement
-   noise is the landmark's ``R = diag(sigma_alpha^2, sigma_p^2)`` plus the wall's own uncertainty
-   mapped through ``H_w = dh/d(alpha_w, r_w)``::
+   noise is the landmark's R (its sigmas read about the centroid of its points, see
+   :meth:`Localiser._measurement_cov`) plus the wall's own uncertainty mapped through
+   ``H_w = dh/d(alpha_w, r_w)``::
 
        R_eff = R + H_w Sigma_w H_w^T,   H_w = [[1, 0], [x sin(alpha_w) - y cos(alpha_w), 1]]
 
@@ -402,10 +403,28 @@ class Localiser:
 
     # ---- correction --------------------------------------------------------------------------
     def _measurement_cov(self, w: WallLine) -> np.ndarray:
+        """R for a landmark, reading its sigmas as those of a fit about its points' centroid.
+
+        A line fit pins the offset best at the centroid ``c`` of its points; turning the normal
+        by ``d_alpha`` about ``c`` moves the foot-point offset by ``s_c d_alpha`` with
+        ``s_c = c . t``, ``t = (-sin(alpha), cos(alpha))`` (c taken as the extent's midpoint)::
+
+            R = [[s_a^2,       s_c s_a^2            ],
+                 [s_c s_a^2,   s_p^2 + s_c^2 s_a^2  ]]
+
+        Args:
+            w: the landmark.
+
+        Returns:
+            The 2 x 2 covariance of (alpha, p).
+        """
         mc = self.config.measurement
         sa = max(float(w.sigma_alpha), mc.min_sigma_alpha) * mc.sigma_scale
         sp = max(float(w.sigma_p), mc.min_sigma_p) * mc.sigma_scale
-        return np.diag([sa ** 2, sp ** 2])
+        mid = 0.5 * (np.asarray(w.start, dtype=float) + np.asarray(w.end, dtype=float))
+        s_c = float(-mid[0] * math.sin(w.alpha) + mid[1] * math.cos(w.alpha))
+        va = sa ** 2
+        return np.array([[va, s_c * va], [s_c * va, sp ** 2 + s_c ** 2 * va]])
 
     def _usable(self, w: WallLine) -> bool:
         vals = (w.alpha, w.p, w.sigma_alpha, w.sigma_p, *w.start, *w.end)

@@ -6,11 +6,12 @@ initial:
   sigma_theta: 0.001       # [rad]
 
 process_noise:             # odometry increment noise, scaled by the motion of each step
-  distance_fraction: 0.05  # 1-sigma error along the motion per metre driven (scale error, 5 %)
+  distance_fraction: 0.08  # 1-sigma error along the motion per metre driven (5 % scale error,
+                           # with margin: the drift is systematic, not white; see docs)
   lateral_fraction: 0.02   # 1-sigma sideways error per metre driven
   distance_random_walk: 0.01  # random-walk part [m/sqrt(m)]: variance grows with distance
   heading_per_rad: 0.05    # heading error per radian turned (heading scale error)
-  heading_per_m: 0.02      # heading error per metre driven [rad/m] (heading drift)
+  heading_per_m: 0.04      # heading error per metre driven [rad/m] (heading drift, with margin)
   floor_m: 0.0002          # per-step floor on the position sigmas [m] (unmodelled slip)
   floor_rad: 0.0002        # per-step floor on the heading sigma [rad]
 
