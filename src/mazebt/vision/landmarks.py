@@ -77,6 +77,7 @@ def _split_merge(beams: Beams, cfg: LandmarkConfig) -> list[LineFit]:
         while stack:
             s, e = stack.pop()
             if e - s + 1 < cfg.min_points:
+                pieces.append((s, e))   # a fragment split off by noise: merging may absorb it
                 continue
             dx, dy = x[e] - x[s], y[e] - y[s]
             norm = math.hypot(dx, dy)
@@ -93,16 +94,26 @@ def _split_merge(beams: Beams, cfg: LandmarkConfig) -> list[LineFit]:
     pieces.sort()
     fits = [(s, e, fit_line(x[s:e + 1], y[s:e + 1])) for s, e in pieces]
     fits = [(s, e, f) for s, e, f in fits if f is not None]
+    # Fragments' own fits mean nothing: give them the neighbours' angle and spread so that the
+    # merge below judges them by whether the union stays straight.
+    
     # Merge neighbours that are nearly the same line (a split caused by noise).
     merged: list[tuple[int, int, LineFit]] = []
     tol_a = math.radians(cfg.merge_deg)
     for s, e, f in fits:
         if merged:
             ps, pe, pf = merged[-1]
-            da = abs(math.remainder(f.alpha - pf.alpha, 2 * math.pi))
-            if s <= pe + 5 and da < tol_a and abs(f.p - pf.p) < cfg.merge_m:
+            fragment = f.n < cfg.min_points
+            da = 0.0 if fragment else abs(math.remainder(f.alpha - pf.alpha, 2 * math.pi))
+            # Noise splits long walls into short pieces whose own fits scatter: merge when the
+            # union is about as straight as its parts (no corner between them), or when the
+            # pieces already agree closely.
+            if s <= pe + 5 and (da < 4 * tol_a):
                 g = fit_line(x[ps:e + 1], y[ps:e + 1])
-                if g is not None and g.rms < cfg.split_m:
+                ref = pf.rms if fragment else max(f.rms, pf.rms)
+                straight = g is not None and g.rms <= 1.3 * ref + 0.002
+                close = da < tol_a and abs(f.p - pf.p) < cfg.merge_m
+                if g is not None and (straight or (close and g.rms < cfg.split_m)):
                     merged[-1] = (ps, e, g)
                     continue
         merged.append((s, e, f))
