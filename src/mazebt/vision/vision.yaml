@@ -69,7 +69,8 @@ landmarks:
   method: hough             # split_merge or hough (see docs/vision.md for the measurements)
   min_points: 12            # a wall needs this many supporting points
   min_length_m: 0.20        # and this extent
-  split_m: 0.03             # split a chain where a point is farther than this from the chord
+  split_m: 0.08             # split a chain where a point is farther than this from the chord
+                            # (~3 sigma of the worst range noise; smaller splits walls on noise)
   break_m: 0.15             # a range jump larger than this (plus 3 % of range) breaks a chain
   merge_deg: 3.0            # neighbours this close in angle and ...
   merge_m: 0.04             # ... offset are merged
