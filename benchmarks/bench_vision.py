@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from test_vision_scenes import (  # noqa: E402
-    junction_world, open_end_world, place, room_world)
+    junction_world, open_end_world, place, room_world, step_world)
 
 from mazebt.errors import UserError  # noqa: E402
 from mazebt.simulator import Simulator, load_sim_config  # noqa: E402
@@ -87,11 +87,13 @@ def build_cases(n: int, seed: int) -> list[Case]:
                 world = junction_world(shape_k, w, ws, J, mirror=mirror and False)
                 mirror = False
             band = ["in", "near", "mid", "far"][k % 4]
+            far_hi = 1.5 - stag   # both staggered arms within reach
             if band == "in":
                 x = J + float(rng.uniform(0.15, max(ws - 0.15, 0.16)))
             else:
                 lo = {"near": 0.0, "mid": 0.5, "far": 1.0}[band]
-                x = J - float(rng.uniform(lo + 0.02, lo + 0.5))
+                hi = min(lo + 0.5, far_hi) if band == "far" else lo + 0.5
+                x = J - float(rng.uniform(lo + 0.02, hi))
             sides = set(shape_k)
             if mirror:
                 sides = {{"left": "right", "right": "left"}.get(s, s) for s in sides}
@@ -100,7 +102,15 @@ def build_cases(n: int, seed: int) -> list[Case]:
     for k in range(n):
         w = widths()
         cases.append(Case("corridor", junction_world({"front"}, w, w, J),
-                          _rand_pose(rng, float(rng.uniform(-2.0, 6.0)), w), "corridor",
+                          _rand_pose(rng, float(rng.uniform(-2.0, 4.0)), w), "corridor",
+                          frozenset({"front"}), 0.0, "-"))
+        # The 2015 maze's offset: one wall steps out by 0.2 to 0.4 m; the robot before, at or
+        # after the step must see a plain corridor.
+        step = min(float(rng.uniform(0.2, 0.4)), 1.5 - w)   # keep the widened part <= 1.5 m
+        if step < 0.15:
+            w, step = 1.0, float(rng.uniform(0.2, 0.4))
+        cases.append(Case("wall_step", step_world(w, step, J, mirror=bool(rng.random() < 0.5)),
+                          _rand_pose(rng, J + float(rng.uniform(-1.5, 1.0)), w), "corridor",
                           frozenset({"front"}), 0.0, "-"))
         end = J + w
         d = float(rng.uniform(0.4, 1.4))
@@ -256,7 +266,8 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
         load = Path("/proc/loadavg").read_text().split()[0]
     except OSError:
         load = "n/a"
-    decision = [ok for f, v in per_family.items() if f not in ("corridor", "exit") for ok in v]
+    decision = [ok for f, v in per_family.items() if f not in ("corridor", "exit", "wall_step")
+                for ok in v]
     return dict(confusion=confusion, per_family=per_family, per_band=per_band,
                 failures=failures, compass=np.array(compass_err), times=np.array(times),
                 wall_times=np.array(wall_times),
@@ -290,7 +301,7 @@ def report(r: dict) -> str:
     for f, v in sorted(r["per_family"].items()):
         out.append(f"| {f} | {sum(v)} | {len(v)} | {100 * np.mean(v):.1f} |")
     d = r["decision"]
-    out.append(f"| **decision points (all but corridor, exit)** | {sum(d)} | {len(d)} | "
+    out.append(f"| **decision points (all but corridor, wall_step, exit)** | {sum(d)} | {len(d)} | "
                f"**{100 * np.mean(d):.1f}** |")
     out.append("")
     out.append("Junction situations by the robot's distance to the decision point")

@@ -80,6 +80,15 @@ def junction_world(shape: set[str], w: float = 1.0, ws: float = 1.0, J: float = 
     return _world(segs)
 
 
+def step_world(w: float = 1.0, step: float = 0.35, J: float = 2.0, mirror: bool = False) -> World:
+    """A straight corridor whose right wall steps out by ``step`` at x = J (it widens; there is
+    no way out: the 2015 maze's "junction with the parallel wall offset")."""
+    h = w / 2
+    segs = [((BACK, h), (J + FRONT, h)), ((BACK, -h), (J, -h)), ((J, -h), (J, -h - step)),
+            ((J, -h - step), (J + FRONT, -h - step)), ((BACK, -h), (BACK, h))]
+    return _world([(_mirror_pt(a, mirror), _mirror_pt(b, mirror)) for a, b in segs])
+
+
 def room_world(size: float = 4.0, door_w: float = 1.0) -> World:
     """A square room [0, size]^2 entered from a corridor along +x at y = size / 2."""
     s, h = size, door_w / 2

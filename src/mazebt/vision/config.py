@@ -52,6 +52,8 @@ class MinimapConfig:
 class JunctionConfig:
     box_along_m: float
     box_depth_m: float
+    side_depth_m: float
+    close_across_m: float
     reach_m: float
     wall_min_m: float
     wall_window_m: tuple[float, float]

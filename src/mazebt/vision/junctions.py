@@ -10,8 +10,8 @@ Measurements (the seed's a1..a8, made on the grid):
   that is at least ``wall_min_m`` long within the wall window; refined to the median y of the hits
   on it.
 - A side opening: columns x where the box (``box_depth_m`` deep, starting ``mouth_offset_m``
-  beyond the wall line) holds no occupied cell and at least one seen-free one, with nothing
-  occupied between the robot's line and the mouth. A run of such columns at least ``box_along_m``
+  beyond the wall line, and reaching at least ``side_depth_m`` beyond it) holds no occupied cell,
+  nothing is occupied between the robot's line and the mouth, and a beam passed the wall line. A run of such columns at least ``box_along_m``
   long is an opening ``[x_near, x_far]``: the robot's box fits into the side path.
 - The way ahead: per grid row (fixed y), the first non-free cell along x from a start line; a
   window of rows as wide as the box gives the free length ``F`` that the box can travel. The front
@@ -102,7 +102,9 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
     sign = 1 if side is Opening.LEFT else -1
     base = wall if wall is not None else cfg.box_along_m / 2 + cell  # no wall: from the body
     y_m = base + cfg.mouth_offset_m
-    y_d = y_m + cfg.box_depth_m
+    # Nothing may be occupied up to side_depth_m beyond the wall line: a wall that merely steps
+    # out (the corridor widens; the seed team's "parallel wall offset") is no way out.
+    y_d = max(y_m + cfg.box_depth_m, base + cfg.side_depth_m)
     jm = int(round(y_m / cell))
     jd = int(round(y_d / cell))
     if mm.j0 + sign * jd < 0 or mm.j0 + sign * jd >= g.shape[1]:
@@ -125,9 +127,24 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
     need = int(math.ceil(cfg.box_along_m / cell - 1e-9))
     need_seen = max(1, int(math.ceil(cfg.seen_min_m / cell - 1e-9)))
     seen_sum = np.concatenate(([0], np.cumsum(seen)))
+    # What closes a run on its far side: a side path's far wall comes back to the wall line
+    # (occupied cells between the robot and the mouth) or runs across the box (occupied cells in
+    # several of its rows). A wall that only steps out fills one or two rows of the box, along x:
+    # that is a widening whose shadow behind the step merely looked open. (Seen from afar, a far
+    # wall shows only a little of its length too: such an opening is reported once nearer.)
+    back = (between == OCCUPIED).any(axis=1)
+    occ_box = box == OCCUPIED
+    nx = g.shape[0]
+    close_rows = max(1, int(math.ceil(cfg.close_across_m / cell - 1e-9)))
     runs = []
     for i_s, i_e in _runs(possible):
         if i_e - i_s + 1 < need or seen_sum[i_e + 1] - seen_sum[i_s] < need_seen:
+            continue
+        end = slice(i_e + 1, i_e + 3)
+        across = int(occ_box[end].any(axis=0).sum()) >= close_rows
+        # Unclosed (running off the grid) is no side path either: the grid reaches far enough
+        # for any side path within reach to show its far wall (ahead_m >= reach + 1.5 m).
+        if i_e + 1 >= nx or not (back[end].any() or across):
             continue
         x_near = (i_s - mm.i0) * cell - cell / 2
         x_far = (i_e - mm.i0) * cell + cell / 2

@@ -23,7 +23,8 @@ compass:
 minimap:
   cell_m: 0.05              # x-y accuracy of the world-aligned grid
   behind_m: 1.0             # grid extent behind the robot
-  ahead_m: 2.5              # grid extent ahead of the robot
+  ahead_m: 3.2              # grid extent ahead: reach (1.5) + the widest side path (1.5) + margin,
+                            # so a side path within reach shows its far wall on the grid
   half_width_m: 2.5         # grid extent to each side
   free_margin_m: 0.04       # a cell is free when its centre is this much short of the beam's hit
 
@@ -34,6 +35,11 @@ junction:
   # null: derive both from the robot configuration's footprint the same way.
   box_along_m: 0.35         # opening width along the corridor that the box needs
   box_depth_m: 0.20         # depth into the side path beyond the corridor wall
+  side_depth_m: 0.50        # nothing occupied this far beyond the wall line (the narrowest
+                            # corridor): a wall stepping out by less is a widening, no way out
+  close_across_m: 0.15      # a side path ends in a wall back at the wall line or one seen
+                            # across at least this much of the box; a run ended otherwise (by a
+                            # wall that stepped out, seen past its shadow) is no side path
   reach_m: 1.5              # decision points farther ahead than this are not reported
   wall_min_m: 0.25          # a row of occupied cells this long beside the robot is a corridor wall
   wall_window_m: [-0.6, 1.8]  # x range (aligned frame) where corridor walls are looked for
