@@ -93,3 +93,28 @@ def test_exit_beyond_an_open_corridor_end():
 def test_not_an_exit_inside_a_corridor():
     p, _, _ = _perceive(open_end_world(1.0), (-1.0, 0.0, 0.0))
     assert p.junction.kind is not JunctionKind.EXIT
+
+
+@pytest.mark.parametrize("x", [1.0, 1.6, 2.1, 2.6])
+@pytest.mark.parametrize("step,mirror", [(0.25, False), (0.35, True), (0.4, False)])
+def test_a_wall_stepping_out_is_no_way_out(x, step, mirror):
+    """The 2015 maze's parallel wall offset: the corridor widens; the seed's robot saw a side
+    path there. Before, at and after the step the corridor must read as a corridor."""
+    from test_vision_scenes import step_world
+
+    world = step_world(w=1.0, step=step, J=J, mirror=mirror)
+    p, _, _ = _perceive(world, (x, 0.0, math.radians(-5 if mirror else 5)), sigma=0.03, seed=9)
+    assert p.junction.kind is JunctionKind.CORRIDOR and _openings(p) == {"front"}
+
+
+def test_the_2015_maze_offset_and_its_left_turn():
+    """In the shipped 2015 maze the bottom corridor's south wall steps out at x = 2.5."""
+    from mazebt.simulator import load_world, resolve_world
+
+    world = load_world(resolve_world("maze_2015"))
+    p, _, _ = _perceive(world, (1.8, 0.5, 0.05), seed=3)
+    assert p.junction.kind is JunctionKind.CORRIDOR
+    p, _, _ = _perceive(world, (3.2, 0.5, 0.05), seed=3)
+    assert p.junction.kind is JunctionKind.JUNCTION and _openings(p) == {"left"}
+    assert abs(p.junction.distance_m - 0.8) < 0.15
+    assert abs(p.centre_error_m + 0.175) < 0.02
