@@ -8,8 +8,9 @@ too.
 
 Run::
 
-    /tmp/v/bin/python benchmarks/bench_localisation.py            # 2 % and 5 % drift, >= 100 m
-    /tmp/v/bin/python benchmarks/bench_localisation.py --laps 1 --drift 0.05
+    /tmp/v/bin/python benchmarks/bench_localisation.py      # 2 % and 5 % drift, seeds 1-3, 108 m
+    /tmp/v/bin/python benchmarks/bench_localisation.py --laps 1 --drift 0.05 --seeds 4
+    /tmp/v/bin/python benchmarks/bench_localisation.py --extractor standin
 
 Prints position error p95/max [m] and heading error p95/max [deg] for the estimate and for
 dead reckoning, per drift setting.
@@ -180,10 +181,14 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
     perimeter = 2 * (11.0 + 7.0)
     pos_e, head_e, pos_o, head_o, nees = [], [], [], [], []
     t0 = time.perf_counter()
+    t_loc = 0.0
     ticks = 0
     while sim.distance < laps * perimeter and sim.outcome is None:
         scan, odom = sim.scan(), sim.odometry()
-        est = loc.step(odom, extract(scan))
+        landmarks = extract(scan)
+        t1 = time.perf_counter()
+        est = loc.step(odom, landmarks)
+        t_loc += time.perf_counter() - t1
         truth = relative(start, sim.pose)
         e = np.array([est.pose[0] - truth[0], est.pose[1] - truth[1],
                       wrap_angle(est.pose[2] - truth[2])])
@@ -202,7 +207,8 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
             "pos_p95": p(pos_e, 95), "pos_max": max(pos_e), "head_p95": p(head_e, 95),
             "head_max": max(head_e), "odo_pos_p95": p(pos_o, 95), "odo_pos_max": max(pos_o),
             "odo_head_p95": p(head_o, 95), "odo_head_max": max(head_o),
-            "nees_mean": float(np.mean(nees)), "ms_per_tick": 1000 * wall / max(ticks, 1)}
+            "nees_mean": float(np.mean(nees)), "ms_per_tick": 1000 * wall / max(ticks, 1),
+            "loc_ms_per_tick": 1000 * t_loc / max(ticks, 1)}
 
 
 def machine() -> str:
@@ -223,23 +229,35 @@ def main() -> None:
     ap.add_argument("--drift", type=float, nargs="+", default=[0.02, 0.05],
                     help="odometry distance scale errors to run (heading scale error is half)")
     ap.add_argument("--laps", type=float, default=3.0, help="rounds of the 36 m ring")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--speed", type=float, default=0.45)
     ap.add_argument("--extractor", choices=["auto", "vision", "standin"], default="auto",
                     help="landmarks from mazebt.vision (auto: when available) or the stand-in")
     args = ap.parse_args()
     print(f"# bench_localisation  {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}  {machine()}")
+    rows = []
     for d in args.drift:
-        r = run(d, args.laps, args.seed, args.speed, args.extractor)
-        print(f"drift {100 * d:.0f} % + 0.01 rad/m: {r['distance_m']:.1f} m, {r['ticks']} ticks, "
-              f"outcome {r['outcome']}, {r['walls']} walls mapped, extractor: {r['extractor']}")
-        print(f"  estimate : position p95 {r['pos_p95']:.3f} m  max {r['pos_max']:.3f} m | "
-              f"heading p95 {r['head_p95']:.2f} deg  max {r['head_max']:.2f} deg | "
-              f"mean NEES {r['nees_mean']:.2f}")
-        print(f"  odometry : position p95 {r['odo_pos_p95']:.3f} m  max {r['odo_pos_max']:.3f} m | "
-              f"heading p95 {r['odo_head_p95']:.2f} deg  max {r['odo_head_max']:.2f} deg")
-        print(f"  cost     : {r['ms_per_tick']:.2f} ms per tick (simulation included)")
-
+        for seed in args.seeds:
+            r = run(d, args.laps, seed, args.speed, args.extractor)
+            rows.append((d, seed, r))
+            print(f"drift {100 * d:.0f} % + 0.01 rad/m, seed {seed}: {r['distance_m']:.1f} m, "
+                  f"{r['ticks']} ticks, outcome {r['outcome']}, {r['walls']} walls mapped, "
+                  f"extractor: {r['extractor']}")
+            print(f"  estimate : position p95 {r['pos_p95']:.3f} m  max {r['pos_max']:.3f} m | "
+                  f"heading p95 {r['head_p95']:.2f} deg  max {r['head_max']:.2f} deg | "
+                  f"mean NEES {r['nees_mean']:.0f}")
+            print(f"  odometry : position p95 {r['odo_pos_p95']:.3f} m  max {r['odo_pos_max']:.3f} m"
+                  f" | heading p95 {r['odo_head_p95']:.2f} deg  max {r['odo_head_max']:.2f} deg")
+            print(f"  cost     : localiser {r['loc_ms_per_tick']:.2f} ms per tick; "
+                  f"{r['ms_per_tick']:.2f} ms with simulation and extraction")
+    print("\n| drift | seed | estimate position p95 / max [m] | estimate heading p95 / max [deg] "
+          "| dead reckoning position p95 / max [m] | dead reckoning heading p95 / max [deg] "
+          "| walls |\n|---|---|---|---|---|---|---|")
+    for d, seed, r in rows:
+        print(f"| {100 * d:.0f} % | {seed} | {r['pos_p95']:.3f} / {r['pos_max']:.3f} | "
+              f"{r['head_p95']:.2f} / {r['head_max']:.2f} | {r['odo_pos_p95']:.2f} / "
+              f"{r['odo_pos_max']:.2f} | {r['odo_head_p95']:.1f} / {r['odo_head_max']:.1f} | "
+              f"{r['walls']} |")
 
 if __name__ == "__main__":
     main()

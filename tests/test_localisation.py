@@ -13,7 +13,7 @@ from mazebt.robot.messages import Odometry
 from mazebt.vision.perception import WallLine
 from mazebt.world_model import localisation as loc
 from mazebt.world_model.frames import compose
-from mazebt.world_model.motion_model import odometry_increment, wrap_angle
+from mazebt.world_model.motion_model import wrap_angle
 from mazebt.world_model.wall_map import WallMap
 
 CFG = loc.load_localisation_config()
@@ -75,6 +75,9 @@ def visible(pose):
     return out
 
 
+TRUE_NOISE = loc.Localiser(CFG)
+
+
 def simulate(localiser, rng, steps, step_m=0.05, bias=0.0, noise=True, sig=(0.002, 0.003),
              landmarks=True):
     """A straight run along the corridor; returns (true poses, estimates)."""
@@ -85,8 +88,8 @@ def simulate(localiser, rng, steps, step_m=0.05, bias=0.0, noise=True, sig=(0.00
     for k in range(steps):
         d_true = np.array([step_m, 0.0, 0.002 * math.sin(0.1 * k)])
         d_odo = d_true * np.array([1.0 + bias, 1.0, 1.0])
-        if noise:  # odometry noise exactly as the filter models it
-            d_odo = d_odo + rng.multivariate_normal(np.zeros(3), localiser.increment_noise(d_true))
+        if noise:  # odometry noise as the default configuration models it
+            d_odo = d_odo + rng.multivariate_normal(np.zeros(3), TRUE_NOISE.increment_noise(d_true))
         truth = np.array(compose(tuple(truth), tuple(d_true)))
         odom = compose(odom, tuple(d_odo))
         obs = [seen(s, tuple(truth), *sig, rng=rng) for s in visible(truth)] if landmarks else []
@@ -235,3 +238,20 @@ def test_config_file_round_trip_and_errors(tmp_path):
     assert "map.learn" in msg and "true or false" in msg
     with pytest.raises(UserError, match="no such file"):
         loc.load_localisation_config(tmp_path / "missing.yaml")
+
+
+def test_a_scan_of_invalid_readings_changes_nothing():
+    from mazebt.robot.config import load_robot_config
+    from mazebt.robot.messages import LaserScan
+    from mazebt.vision import perceive
+
+    spec = load_robot_config().laser
+    ranges = np.full(spec.beams, np.nan)
+    ranges[::3], ranges[1::3] = 0.0, np.inf
+    scan = LaserScan(spec.angle_min, spec.angle_max, spec.angle_increment, spec.range_min,
+                     spec.range_max, ranges, 1.0)
+    L = loc.Localiser(wall_map=WallMap.from_segments(CFG.map, CORRIDOR))
+    L.step(Odometry(0.0, 0.0, 0.0, 0.0), [])
+    est = L.step(Odometry(0.05, 0.0, 0.0, 0.1), perceive(scan).landmarks)
+    assert est.associated == est.added == 0 and len(L.wall_map) == len(CORRIDOR)
+    assert est.pose == pytest.approx((0.05, 0.0, 0.0)) and np.all(np.isfinite(est.covariance))
