@@ -2,12 +2,13 @@
 
 Situations: straight corridors, dead ends (all door candidates by the course rule), L turns left
 and right, the three T shapes, crossings, the parallel-wall-offset junction (the corridor after a
-side arm shifted sideways, so the arm's far wall and the main walls do not line up), a staggered
-crossing (right arm shifted along x), open space (a 4 x 4 m room) and the exit (beyond an open
-corridor end). Corridor widths 0.5 to 1.5 m, misalignment -15..+15 degrees, off-centre positions,
-range noise sigma 0.01 to 0.03 m, 0 to 5 % dropouts.
+side arm shifted sideways, so the arm's far wall and the main walls do not line up), the 2015
+maze's wall step (one wall steps out by 0.2 to 0.4 m: a widening with no way out, where the seed
+team's robot saw a side path), a staggered crossing (right arm shifted along x), open space (a 4 x
+4 m room) and the exit (beyond an open corridor end). Corridor widths 0.5 to 1.5 m, misalignment
+-15..+15 degrees, off-centre positions, range noise sigma 0.01 to 0.03 m, 0 to 5 % dropouts.
 
-Run:  /tmp/v/bin/python benchmarks/bench_vision.py [--n 60] [--seed 1] [--write docs/vision.md]
+Run:  /tmp/v/bin/python benchmarks/bench_vision.py [--n 150] [--seed 1] [--failures]
 
 Prints a confusion matrix (kind), the situation accuracy (kind and openings), compass error
 percentiles, landmark errors for both extractors and the time per scan for all vision steps.

@@ -11,8 +11,12 @@ Measurements (the seed's a1..a8, made on the grid):
   on it.
 - A side opening: columns x where the box (``box_depth_m`` deep, starting ``mouth_offset_m``
   beyond the wall line, and reaching at least ``side_depth_m`` beyond it) holds no occupied cell,
-  nothing is occupied between the robot's line and the mouth, and a beam passed the wall line. A run of such columns at least ``box_along_m``
-  long is an opening ``[x_near, x_far]``: the robot's box fits into the side path.
+  nothing is occupied between the robot's line and the mouth, and a beam passed the wall line. A
+  run of such columns at least ``box_along_m`` long is an opening ``[x_near, x_far]``: the robot's
+  box fits into the side path. It counts only when closed on its far side by a wall that
+  comes back to the wall line or runs across the box (a wall that merely steps out leaves a shadow
+  that looks open: the 2015 maze's "parallel wall offset"), and the grid reaches far enough ahead
+  to show that wall for every side path within reach.
 - The way ahead: per grid row (fixed y), the first non-free cell along x from a start line; a
   window of rows as wide as the box gives the free length ``F`` that the box can travel. The front
   of a junction is open when ``F >= x_far + front_min_m``.
@@ -132,8 +136,10 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
     # several of its rows). A wall that only steps out fills one or two rows of the box, along x:
     # that is a widening whose shadow behind the step merely looked open. (Seen from afar, a far
     # wall shows only a little of its length too: such an opening is reported once nearer.)
-    back = (between == OCCUPIED).any(axis=1)
     occ_box = box == OCCUPIED
+    # "Back at the wall line": up to the box's first row (a far wall whose corridor continues
+    # shifted out by up to mouth_offset_m starts there).
+    back = (between == OCCUPIED).any(axis=1) | occ_box[:, 0 if sign > 0 else -1]
     nx = g.shape[0]
     close_rows = max(1, int(math.ceil(cfg.close_across_m / cell - 1e-9)))
     runs = []

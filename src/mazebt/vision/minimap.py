@@ -6,11 +6,12 @@ along its axes; the robot's heading in it is ``-e_z`` and a beam's angle is
 
     x_i = r_i cos(theta_i - e_z),   y_i = r_i sin(theta_i - e_z).
 
-Cells holding a hit are OCCUPIED. A cell is FREE when the beam that passes through its centre
-(the nearest beam in angle k, found by index arithmetic, so no per-beam tracing loop is needed)
-reaches beyond the centre by a margin: ``rho_cell < max(r_{k-1}, r_k, r_{k+1}) - margin``. This clears exactly the cells a beam-by-beam line search
-would: each cell's centre is tested against the beam nearest to it, and at the grid's border a
-cell spans several beams, so no beam gap is left uncleared. Everything else is UNKNOWN.
+Cells holding a hit are OCCUPIED. A cell is FREE when the beam that passes through its centre (the
+nearest beam in angle k, found by index arithmetic, so no per-beam tracing loop is needed) reaches
+beyond the centre by a margin: ``rho_cell < max(r_{k-1}, r_k, r_{k+1}) - margin``. This clears
+exactly the cells a beam-by-beam line search would: each cell's centre is tested against the beam
+nearest to it, and at the grid's border a cell spans several beams, so no beam gap is left
+uncleared. Everything else is UNKNOWN.
 """
 
 from __future__ import annotations
