@@ -181,9 +181,6 @@ def test_every_problem_is_reported_at_once(tmp_path):
     assert "trees[0]" in text and "seeds" in text and "worlds[0]" in text
 
 
-@pytest.mark.xfail(strict=True, reason="bench.load_suite validates the `sim` overrides but not "
-                   "the `vary` keys: a vary key that is no simulator setting passes, and every "
-                   "run of the suite then ends as an 'error' row")
 def test_a_vary_key_that_is_no_sim_setting_is_an_error(tmp_path):
     p = suite_file(tmp_path, "trees: [corridor]\nworlds: [corridor_left]\nvary:\n"
                              "  laser.noise_sigmaa: [0.01, 0.02]\n")
@@ -191,8 +188,6 @@ def test_a_vary_key_that_is_no_sim_setting_is_an_error(tmp_path):
     assert "suite.yaml" in text and "laser.noise_sigmaa" in text
 
 
-@pytest.mark.xfail(strict=True, reason="bench.load_suite does not check vary ranges against the "
-                   "setting's allowed values: a negative noise range passes, every run errors")
 def test_a_vary_range_outside_the_settings_limits_is_an_error(tmp_path):
     p = suite_file(tmp_path, "trees: [corridor]\nworlds: [corridor_left]\nvary:\n"
                              "  laser.noise_sigma: [-0.5, -0.1]\n")
@@ -200,8 +195,6 @@ def test_a_vary_range_outside_the_settings_limits_is_an_error(tmp_path):
     assert "suite.yaml" in text and "laser.noise_sigma" in text
 
 
-@pytest.mark.xfail(strict=True, reason="bench.load_suite passes generator settings through "
-                   "unchecked: an unknown generator kind or option only fails inside each run")
 def test_bad_generator_settings_are_an_error_at_load_time(tmp_path):
     p = suite_file(tmp_path, "trees: [corridor]\nworlds:\n"
                              "  - generate: {kind: corridr, count: 2}\n")
@@ -209,8 +202,6 @@ def test_bad_generator_settings_are_an_error_at_load_time(tmp_path):
     assert "suite.yaml" in text and "corridr" in text
 
 
-@pytest.mark.xfail(strict=True, reason="bench.load_suite accepts `seeds: []` (and `worlds: []`): "
-                   "a suite of zero runs, which writes empty tables without a word")
 def test_a_suite_without_runs_is_an_error(tmp_path):
     p = suite_file(tmp_path, "trees: [corridor]\nseeds: []\nworlds: [corridor_left]\n")
     assert "seeds" in problems(p)

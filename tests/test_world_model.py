@@ -167,10 +167,6 @@ def test_increments_are_taken_in_the_body_frame_and_turned_into_the_map_frame():
     assert wm.pose == pytest.approx((1.0, 0.5, 0.0))
 
 
-@pytest.mark.xfail(strict=True, reason="model.py rotates the body-frame chord by the mid-step "
-                   "heading a + da/2 although it was already taken in the frame of the previous "
-                   "pose: each step is turned by an extra da/2 (about 3.5 cm off per quarter turn "
-                   "at full speed)")
 def test_dead_reckoning_reproduces_odometry_along_an_arc():
     """Map frame = odometry frame and no compass: dead reckoning from exact odometry increments
     along a turn at full speed (0.5 m/s, 1.2 rad/s, 10 Hz) must give back odometry's pose."""

@@ -1,4 +1,5 @@
 # The default tree: find the exit of an unknown maze (Task-Skill-Motion, after the 2015 design).
+# trees/wall_follower.yaml is the same tree with the right-hand rule as its solver.
 description: >
   Maze solving. The task and the safety guard run side by side. The task, by priority: leave
   once outside the maze; at a new decision point record it in the junction graph, let the solver

@@ -36,6 +36,7 @@ import numpy as np
 
 from mazebt import yamlsource
 from mazebt.errors import UserError
+from mazebt.simulator.generator import resolve_options
 from mazebt.validate import Checker
 
 SUITES_DIR = Path(__file__).resolve().parent / "data" / "suites"
@@ -100,6 +101,8 @@ def load_suite(path: str | Path) -> Suite:
     seeds_raw = top.get("seeds", 1)
     if isinstance(seeds_raw, list):
         seeds = [c.integer(("seeds", i), s, minimum=0) for i, s in enumerate(seeds_raw)]
+        if not seeds_raw:
+            c.fail(("seeds",), "an empty list gives no runs; give seeds or a count such as 3")
     else:
         n = c.integer(("seeds",), seeds_raw, minimum=1)
         seeds = list(range(n or 1))
@@ -131,31 +134,62 @@ def load_suite(path: str | Path) -> Suite:
             count = c.integer(("worlds", i, "generate", "count"), g.get("count", 1), minimum=1)
             start = c.integer(("worlds", i, "generate", "seed"), g.get("seed", 0), minimum=0)
             opts = {k: v for k, v in g.items() if k not in ("count", "seed")}
+            try:
+                resolve_options(**opts)
+            except UserError as exc:
+                for p in exc.problems:
+                    key = getattr(p, "path", "")
+                    c.fail(("worlds", i, "generate") + ((key,) if key else ()),
+                           f"generator: {getattr(p, 'message', p)}")
+                continue
+            except TypeError as exc:
+                c.fail(("worlds", i, "generate"), f"generator: {exc}")
+                continue
             for k in range(count or 0):
                 s = (start or 0) + k
                 worlds.append(({"seed": s, **opts}, f"gen_{opts.get('kind', 'maze')}_{s}"))
         else:
             c.fail(("worlds", i), "expected a world name or path, or {generate: {...}}")
+    if not top["worlds"] and isinstance(top["worlds"], list):
+        c.fail(("worlds",), "no worlds: the suite would run nothing")
     c.raise_if_any()
-    # Validate the overrides once, with the suite's name in any message.
-    try:
-        load_sim_config(overrides=sim)
-    except UserError as exc:
-        raise UserError([f"{path}: sim: {p}" for p in exc.problems]) from None
+    # Validate the overrides, and both ends of every varied setting, with the suite's name.
+    for label, ends in [("sim", [{}])] + [(f"vary.{k}", [{k: lo}, {k: hi}])
+                                         for k, (lo, hi) in ranges.items()]:
+        for end in ends:
+            trial = _with_dotted(sim, end)
+            try:
+                load_sim_config(overrides=trial)
+            except UserError as exc:
+                key = ("sim",) if label == "sim" else ("vary", label[5:])
+                for p in exc.problems:
+                    c.fail(key, f"not a valid simulator setting: {getattr(p, 'message', p)}"
+                           + (f" ({p.path})" if getattr(p, "path", "") else ""))
+                break
+    c.raise_if_any()
     runs = []
     for world, label in worlds:
         for tree in trees:
             for seed in seeds:
-                overrides = json.loads(json.dumps(sim))
                 draw = random.Random(f"{label}:{seed}")
-                for key, (lo, hi) in ranges.items():
-                    node = overrides
-                    *parents, leaf = key.split(".")
-                    for part in parents:
-                        node = node.setdefault(part, {})
-                    node[leaf] = lo + (hi - lo) * draw.random()
-                runs.append(RunSpec(len(runs), world, label, tree, seed, overrides))
+                values = {k: lo + (hi - lo) * draw.random() for k, (lo, hi) in ranges.items()}
+                runs.append(RunSpec(len(runs), world, label, tree, seed,
+                                    _with_dotted(sim, values)))
     return Suite(str(top.get("name", path.stem)), runs, str(path))
+
+
+def _with_dotted(base: dict, values: dict[str, float]) -> dict:
+    """A deep copy of ``base`` with ``{"laser.noise_sigma": 0.02}``-style settings applied."""
+    out = json.loads(json.dumps(base))
+    for key, value in values.items():
+        node = out
+        *parents, leaf = str(key).split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise UserError(f"vary: '{key}' does not name a setting")
+        node[leaf] = value
+    return out
 
 
 def run_one(spec: RunSpec) -> dict:

@@ -75,9 +75,11 @@ class WorldModel:
         else:
             last = self._last
             dx, dy = odometry.x - last.x, odometry.y - last.y
-            ca, sa = math.cos(last.a), math.sin(last.a)
-            bx, by = ca * dx + sa * dy, -sa * dx + ca * dy          # body-frame increment
             da = wrap_angle(odometry.a - last.a)
+            # The increment in the body frame at mid-step, then applied at the map's mid-step
+            # heading: both sides use the same (midpoint) convention.
+            ca, sa = math.cos(last.a + da / 2), math.sin(last.a + da / 2)
+            bx, by = ca * dx + sa * dy, -sa * dx + ca * dy
             x, y, a = self.pose
             am = a + da / 2
             x += math.cos(am) * bx - math.sin(am) * by
