@@ -175,6 +175,29 @@ def test_the_shipped_no_exit_maze_ends_cleanly():
     assert s["outcome"] in ("idle", "timeout") and s["collisions"] == 0
 
 
+def test_a_door_is_requested_and_counted_once_per_request():
+    """A corridor whose only way on is a door: the maze tree stops, rings and drives through;
+    the simulator's count of requests and the supervisor's agree."""
+    world = parse_world({
+        "name": "door_only",
+        "robot": {"start": [0.5, 0.5, 0.0]},
+        "walls": [[[0, 0], [5, 0]], [[0, 1], [5, 1]], [[0, 0], [0, 1]]],
+        "doors": [{"id": "door1", "segment": [[2.5, 0], [2.5, 1]]}],
+        "exit": [[4, 0], [5.5, 0], [5.5, 1], [4, 1]],
+    })
+    sim = load_sim_config(overrides={"rules": {"time_limit_s": 60.0}})
+    result = harness.run(world, "maze", seed=0, sim_config=sim)
+    s = result.summary
+    assert s["outcome"] == "exit" and s["collisions"] == 0
+    assert s["door_requests"] >= 1
+    assert s["door_requests"] == result.log.door_requests
+    assert sum(t.door_request for t in result.log.ticks) == s["door_requests"]
+    # Every request went out while the robot stood still (the course's rule).
+    for t in result.log.ticks:
+        if t.door_request:
+            assert t.command.is_zero
+
+
 def test_a_bug_in_a_leaf_ends_the_attempt_as_error(tmp_path, monkeypatch):
     def broken(self):
         raise RuntimeError("leaf bug for the test")
@@ -244,6 +267,15 @@ def test_mazebt_run_with_a_bad_tree_exits_2(tmp_path, capsys):
                  "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 2 and "Traceback" not in err and "no_such_tree" in err
+
+
+def test_mazebt_run_with_a_bad_sim_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "sim_bad.yaml"
+    bad.write_text("laser: {noise_sigma: -1}\n")
+    code = main(["run", "corridor_left", "--sim", str(bad), "--quiet", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "sim_bad.yaml" in err and "noise_sigma" in err
+    assert "Traceback" not in err
 
 
 def test_mazebt_run_writes_a_run(tmp_path, capsys):

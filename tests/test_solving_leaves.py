@@ -13,7 +13,8 @@ import pytest
 from py_trees.common import Access, Status
 
 from leafkit import Board, perception, tick
-from mazebt.bt.leaves.solving import Decide, DecisionIs, MarkOpening, NewDecisionPoint, RecordJunction
+from mazebt.bt.leaves.solving import (Decide, DecisionIs, MarkOpening, NewDecisionPoint,
+                                      RecordJunction)
 from mazebt.errors import UserError
 from mazebt.solving.base import Action, Decision
 from mazebt.vision.perception import JunctionKind as K

@@ -1,4 +1,4 @@
-"""The supervisor against a fake robot: no simulator, which also shows a real-robot adapter drops in.
+"""The supervisor against a fake robot: no simulator, which shows a real-robot adapter drops in.
 
 The fake robot plays back scripted scans and odometry through the :class:`Robot` protocol and
 records everything the supervisor does to it; the fake perception, world model and leaves append
@@ -11,7 +11,7 @@ import math
 
 import py_trees
 import pytest
-from py_trees.common import Access, Status
+from py_trees.common import Status
 
 from leafkit import perception, scan_corridor
 from mazebt.bt import keys
@@ -142,8 +142,8 @@ class Steps(Leaf):
 
 
 def parallel(*children) -> py_trees.behaviour.Behaviour:
-    return py_trees.composites.Parallel("Pico", policy=py_trees.common.ParallelPolicy.SuccessOnOne(),
-                                        children=list(children))
+    policy = py_trees.common.ParallelPolicy.SuccessOnOne()
+    return py_trees.composites.Parallel("Pico", policy=policy, children=list(children))
 
 
 def make(events, task=None, guard=None, world_model=None, perceive=None, **robot_kw):
