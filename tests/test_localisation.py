@@ -255,3 +255,30 @@ def test_a_scan_of_invalid_readings_changes_nothing():
     est = L.step(Odometry(0.05, 0.0, 0.0, 0.1), perceive(scan).landmarks)
     assert est.associated == est.added == 0 and len(L.wall_map) == len(CORRIDOR)
     assert est.pose == pytest.approx((0.05, 0.0, 0.0)) and np.all(np.isfinite(est.covariance))
+
+
+def test_simulated_corridor_run_with_vision_landmarks_beats_drifting_odometry():
+    from mazebt.robot.messages import BaseReference
+    from mazebt.simulator import load_sim_config, make
+    from mazebt.vision import perceive
+    from mazebt.world_model.frames import relative
+
+    sim = make("corridor_left", seed=1, config=load_sim_config(overrides={"odometry": {
+        "distance_scale_error": 0.05, "heading_scale_error": 0.02,
+        "heading_drift_rad_per_m": 0.02, "noise_sigma": 0.002}}))
+    start = sim.pose
+    L = loc.Localiser()
+    sim.command(BaseReference(vx=0.4))
+    for _ in range(110):                                   # 4.4 m along the corridor
+        est = L.step(sim.odometry(), perceive(sim.scan()).landmarks)
+        sim.run_for(0.1)
+    est = L.step(sim.odometry(), perceive(sim.scan()).landmarks)
+    truth, odo = relative(start, sim.pose), sim.odometry()
+    assert sim.outcome is None
+    # the side walls fix lateral position and heading; along the corridor nothing is in view
+    # until the side corridor's far wall, so the drift before it stays (but no worse)
+    assert abs(odo.y - truth[1]) > 0.1 and abs(wrap_angle(odo.a - truth[2])) > 0.08
+    assert abs(est.pose[1] - truth[1]) < 0.02
+    assert abs(math.degrees(wrap_angle(est.pose[2] - truth[2]))) < 0.5
+    assert abs(est.pose[0] - truth[0]) <= abs(odo.x - truth[0]) + 0.02
+    assert 4 <= len(L.wall_map) <= 10                      # six walls in the world, some unseen
