@@ -339,3 +339,34 @@ def test_the_shipped_corridor_tree_runs_on_the_fake_robot():
     assert robot.sent[-1] == STOP
     assert robot.door_requests == 0
     assert all(math.isfinite(t.ms["total"]) for t in log.ticks)
+
+
+class Boom(Leaf):
+    """Drives on for ``n`` ticks, then raises (a bug in robot software)."""
+
+    TYPE = "test_boom"
+    WRITES = (keys.COMMAND,)
+
+    def __init__(self, n: int, exc: type[BaseException] = RuntimeError):
+        super().__init__("Task")
+        self.n, self.exc, self.k = n, exc, 0
+
+    def update(self) -> Status:
+        self.k += 1
+        if self.k > self.n:
+            raise self.exc("bug in a leaf")
+        self.set("command", BaseReference(0.4, 0.0, 0.0))
+        return Status.RUNNING
+
+
+@pytest.mark.xfail(strict=True, reason="Supervisor.run sends the final STOP only when the loop "
+                   "ends normally: an exception (or Ctrl-C) in a tick leaves the base driving on "
+                   "its last reference, which a real robot keeps applying")
+@pytest.mark.parametrize("exc", [RuntimeError, KeyboardInterrupt])
+def test_run_stops_the_base_when_a_tick_raises(exc):
+    events: list = []
+    sup, robot, _, _ = make(events, task=Boom(2, exc))
+    with pytest.raises(exc):
+        sup.run(max_ticks=10)
+    assert robot.sent[:2] == [BaseReference(0.2, 0.0, 0.0)] * 2
+    assert robot.sent[-1] == STOP
