@@ -65,6 +65,8 @@ def test_centre_error_sign_and_size(y):
     p = perceive(exact_scan(world, (0.0, y, math.radians(7))))
     assert p.centre_error_m is not None
     assert abs(p.centre_error_m - (-y) * math.cos(math.radians(7))) < 0.01
+    # The corridor widths on both sides (a1, a2), measured perpendicular to the walls.
+    assert abs(p.wall_left_m - (0.5 - y)) < 0.02 and abs(p.wall_right_m - (0.5 + y)) < 0.02
 
 
 def test_centre_error_with_noise():

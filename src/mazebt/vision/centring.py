@@ -38,7 +38,7 @@ def centre_error(mm: Minimap, wall_left: float | None, wall_right: float | None,
         sel = near & ahead
         # Beside a side opening the window may hold no wall: then use the wall's whole extent.
         y = mm.hy[sel] if sel.sum() >= 3 else mm.hy[near]
-        bounds.append(float(np.median(y)) if len(y) else y_wall)
+        bounds.append(float(y.mean()) if len(y) else y_wall)  # the band already drops outliers
     k_left, k_right = bounds
     return 0.5 * (k_left + k_right)
 

@@ -7,7 +7,7 @@ left; the robot at the origin) on whole-grid numpy operations; no loop runs over
 Measurements (the seed's a1..a8, made on the grid):
 
 - Corridor walls ``a1`` (left) and ``a2`` (right): the nearest row of occupied cells on each side
-  that is at least ``wall_min_m`` long within the wall window; refined to the median y of the hits
+  that is at least ``wall_min_m`` long within the wall window; refined to the mean y of the hits
   on it.
 - A side opening: columns x where the box (``box_depth_m`` deep, starting ``mouth_offset_m``
   beyond the wall line, and reaching at least ``side_depth_m`` beyond it) holds no occupied cell,
@@ -87,14 +87,14 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig) -> tuple[float | None, floa
             out.append(None)
             continue
         # The wall's cells spread over neighbouring rows with noise: take the strongest row among
-        # the first strong one and the next two, then the median of the hits near it.
+        # the first strong one and the next two, then the mean of the hits within 1.5 cells of it.
         first = strong[0]
         cand = js[first:first + 3]
         j = int(cand[np.argmax(counts[cand])])
         yw = (j - mm.j0) * cell
         x_lo, x_hi = cfg.wall_window_m
         sel = (np.abs(mm.hy - yw) <= 1.5 * cell) & (mm.hx >= x_lo) & (mm.hx <= x_hi)
-        y = float(np.median(mm.hy[sel])) if sel.any() else yw
+        y = float(mm.hy[sel].mean()) if sel.any() else yw
         out.append(abs(y))
     return out[0], out[1]
 

@@ -105,6 +105,8 @@ class Perception:
         min_range_m: nearest valid return [m] (inf if none).
         minimap: world-aligned occupancy grid (read-only; 0 unknown, 1 free, 2 occupied).
         minimap_cell_m: its cell size [m].
+        wall_left_m, wall_right_m: lateral distances from the robot to the corridor's left and
+            right walls (the seed's a1, a2; None where no wall was found) [m].
     """
 
     stamp: float
@@ -117,6 +119,8 @@ class Perception:
     min_range_m: float = float("inf")
     minimap: np.ndarray | None = field(default=None, compare=False, repr=False)
     minimap_cell_m: float = 0.05
+    wall_left_m: float | None = None
+    wall_right_m: float | None = None
 
     def to_json(self) -> dict:
         """The record as JSON-ready data (the ``mazebt perceive`` output)."""
@@ -137,4 +141,6 @@ class Perception:
             ],
             "quality": sorted(q.value for q in self.quality),
             "min_range_m": self.min_range_m if np.isfinite(self.min_range_m) else None,
+            "wall_left_m": self.wall_left_m,
+            "wall_right_m": self.wall_right_m,
         }

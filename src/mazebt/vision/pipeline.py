@@ -86,5 +86,5 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
     if e_y is None:
         flags.add(Quality.NO_CORRIDOR)
     p = Perception(scan.stamp, e_z, e_y, an.junction, an.door_candidate, lines,
-                   frozenset(flags), min_range, mm.grid, mm.cell)
+                   frozenset(flags), min_range, mm.grid, mm.cell, an.wall_left, an.wall_right)
     return p, mm, an
