@@ -180,6 +180,7 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
     period = robot.period
     perimeter = 2 * (11.0 + 7.0)
     pos_e, head_e, pos_o, head_o, nees = [], [], [], [], []
+    paths: list[tuple[float, ...]] = []
     t0 = time.perf_counter()
     t_loc = 0.0
     ticks = 0
@@ -192,6 +193,7 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
         truth = relative(start, sim.pose)
         e = np.array([est.pose[0] - truth[0], est.pose[1] - truth[1],
                       wrap_angle(est.pose[2] - truth[2])])
+        paths.append((*truth[:2], *est.pose[:2], odom.x, odom.y))
         pos_e.append(math.hypot(e[0], e[1]))
         head_e.append(abs(math.degrees(e[2])))
         pos_o.append(math.hypot(odom.x - truth[0], odom.y - truth[1]))
@@ -208,7 +210,43 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
             "head_max": max(head_e), "odo_pos_p95": p(pos_o, 95), "odo_pos_max": max(pos_o),
             "odo_head_p95": p(head_o, 95), "odo_head_max": max(head_o),
             "nees_mean": float(np.mean(nees)), "ms_per_tick": 1000 * wall / max(ticks, 1),
-            "loc_ms_per_tick": 1000 * t_loc / max(ticks, 1)}
+            "loc_ms_per_tick": 1000 * t_loc / max(ticks, 1),
+            "paths": np.array(paths), "map": loc.wall_map.segments(),
+            "truth_walls": [relative_segment(start, w.segment) for w in sim.world.walls]}
+
+
+def relative_segment(start, seg) -> tuple:
+    """A world segment in the map frame (the start pose)."""
+    a, b = (relative(start, (x, y, 0.0))[:2] for x, y in seg)
+    return a, b
+
+
+def plot(r: dict, path: str) -> None:
+    """True walls, mapped walls and the three paths of one run, in the map frame."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 6.5))
+    for i, (a, b) in enumerate(r["truth_walls"]):
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="0.75", lw=6, solid_capstyle="butt",
+                label="true walls" if i == 0 else None)
+    for i, (a, b) in enumerate(r["map"]):
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="tab:blue", lw=1.5,
+                label="mapped walls" if i == 0 else None)
+    p = r["paths"]
+    ax.plot(p[:, 4], p[:, 5], color="tab:red", lw=0.8, label="dead reckoning")
+    ax.plot(p[:, 0], p[:, 1], color="k", lw=0.8, label="true path")
+    ax.plot(p[:, 2], p[:, 3], color="tab:green", lw=0.8, ls="--", label="estimate")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (map frame = start pose)")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{r['distance_m']:.0f} m, odometry drift {100 * r['drift']:.0f} %: "
+                 f"estimate p95 {r['pos_p95']:.3f} m, dead reckoning p95 {r['odo_pos_p95']:.2f} m")
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"picture: {path}")
 
 
 def machine() -> str:
@@ -231,6 +269,7 @@ def main() -> None:
     ap.add_argument("--laps", type=float, default=3.0, help="rounds of the 36 m ring")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--speed", type=float, default=0.45)
+    ap.add_argument("--plot", metavar="PNG", help="draw the first run's map and paths here")
     ap.add_argument("--extractor", choices=["auto", "vision", "standin"], default="auto",
                     help="landmarks from mazebt.vision (auto: when available) or the stand-in")
     args = ap.parse_args()
@@ -240,6 +279,8 @@ def main() -> None:
         for seed in args.seeds:
             r = run(d, args.laps, seed, args.speed, args.extractor)
             rows.append((d, seed, r))
+            if args.plot and len(rows) == 1:
+                plot(r, args.plot)
             print(f"drift {100 * d:.0f} % + 0.01 rad/m, seed {seed}: {r['distance_m']:.1f} m, "
                   f"{r['ticks']} ticks, outcome {r['outcome']}, {r['walls']} walls mapped, "
                   f"extractor: {r['extractor']}")
