@@ -359,3 +359,12 @@ def test_mazebt_bench_runs_a_tiny_suite(tmp_path, capsys):
     assert "| corridor | 1 | 1.0 | exit:1 |" in captured.out
     for name in OUT_FILES:
         assert (out / name).is_file(), name
+
+
+@pytest.mark.xfail(strict=True, reason="bench.resolve_suite takes any existing path first "
+                   "(`p.exists()`), so a folder named like a shipped suite in the working folder "
+                   "(e.g. a bench --out folder) shadows it")
+def test_a_folder_named_like_a_shipped_suite_does_not_shadow_it(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "corridor").mkdir()
+    assert bench.resolve_suite("corridor") == bench.SUITES_DIR / "corridor.yaml"

@@ -288,3 +288,12 @@ def test_mazebt_run_writes_a_run(tmp_path, capsys):
     assert s["outcome"] == "exit" and s == json.loads((out / "summary.json").read_text())
     assert "trajectory.png" in captured.err
     assert math.isfinite(s["time_s"])
+
+
+@pytest.mark.xfail(strict=True, reason="harness.resolve_tree takes any existing path first "
+                   "(`p.exists()`), so a folder named like a shipped tree in the working folder "
+                   "shadows it: `mazebt run --tree corridor` fails with 'is a folder'")
+def test_a_folder_named_like_a_shipped_tree_does_not_shadow_it(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "corridor").mkdir()
+    assert harness.resolve_tree("corridor") == harness.TREES_DIR / "corridor.yaml"
