@@ -169,7 +169,9 @@ class TakeTurn(_MotionSkill):
             ahead, lateral = (corner.entry_near + corner.entry_far) / 2, corner.lateral
         e_z = perception.misalignment_rad or 0.0
         # The frame sits on the corridor's centre line (e_y to the left), aligned with the world.
-        e_y = perception.centre_error_m or 0.0
+        # Going straight on, the centre line at a junction is ill-defined (the corridor widens):
+        # keep the robot's line; turning, a small shift keeps the pivot central.
+        e_y = 0.0 if side == 0 else max(-0.1, min(0.1, perception.centre_error_m or 0.0))
         c, s = math.cos(odom.a + e_z), math.sin(odom.a + e_z)
         frame = LocalFrame((odom.x - s * e_y, odom.y + c * e_y, wrap_angle(odom.a + e_z)))
         fp = robot.footprint

@@ -82,9 +82,10 @@ class RecordJunction(Leaf):
             self.feedback_message = "no perception, pose or graph"
             return Status.FAILURE
         travelled = self.get("odometry_m", 0.0)
-        obs = graph.observe(pose, perception.junction, door_candidate=perception.door_candidate,
-                            odometry_m=travelled)
         departure = self.get("departure")
+        # The way behind is open only if the robot came along it: at the start it may be a wall.
+        obs = graph.observe(pose, perception.junction, door_candidate=perception.door_candidate,
+                            back_open=departure is not None, odometry_m=travelled)
         if departure is not None:
             node, direction, at_m = departure
             if node in graph and node != obs.node:
