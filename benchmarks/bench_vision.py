@@ -24,7 +24,7 @@ import subprocess
 import sys
 import time
 from collections import Counter, defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,11 +33,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from test_vision_scenes import (  # noqa: E402
-    junction_world, open_end_world, place, room_world, step_world)
+    junction_world, open_end_world, room_world, step_world)
 
 from mazebt.errors import UserError  # noqa: E402
 from mazebt.simulator import Simulator, load_sim_config  # noqa: E402
-from mazebt.simulator.world import World  # noqa: E402
+from mazebt.simulator.world import World, parse_world  # noqa: E402
 from mazebt.vision import load_vision_config, perceive  # noqa: E402
 from mazebt.vision.landmarks import extract  # noqa: E402
 from mazebt.vision.points import beams_from_scan  # noqa: E402
@@ -181,6 +181,7 @@ def _line_errors(lines, truth: np.ndarray) -> list[tuple[float, float]]:
 
 
 def run(n: int, seed: int, debug: int | None = None) -> dict:
+    """Score every case; with ``debug`` set, return that case's world, scan and settings."""
     cfg = load_vision_config()
     rng = np.random.default_rng(seed + 1000)
     cases = build_cases(n, seed)
@@ -193,13 +194,12 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
     lm = {m: {"err": [], "time": [], "count": []} for m in ("split_merge", "hough")}
     skipped = 0
     compass_none = 0
-    door_fail = []
+    door_fail: list[int] = []
+    compass_outliers: list[tuple] = []
     for i, c in enumerate(cases):
         try:
-            from dataclasses import replace
             world = replace(c.world, start=c.pose)
             # Check the pose like a world file's start (footprint clear of every wall).
-            from mazebt.simulator.world import parse_world
             parse_world(world.to_dict())
         except UserError:
             skipped += 1
@@ -250,9 +250,7 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
                 err = abs(math.remainder(p.misalignment_rad - true, math.pi / 2))
                 compass_err.append(math.degrees(err))
                 if math.degrees(err) > 1.0:
-                    door_fail.append(("compass", i, c.family, round(math.degrees(err), 2)))
-        if not ok or (c.kind == "dead_end" and p.door_candidate != c.door):
-            pass
+                    compass_outliers.append((i, c.family, round(math.degrees(err), 2)))
         if c.family in ("exit",):
             continue
         truth = _true_lines(world, c.pose)
@@ -274,7 +272,8 @@ def run(n: int, seed: int, debug: int | None = None) -> dict:
                 wall_times=np.array(wall_times),
                 dist=np.array(dist_err), door_right=door_right, door_fp=door_false_pos,
                 lm=lm, decision=decision, skipped=skipped, compass_none=compass_none,
-                door_fail=door_fail, load=load, cases=len(cases), n=n, seed=seed)
+                door_fail=door_fail, compass_outliers=compass_outliers, load=load,
+                cases=len(cases), n=n, seed=seed)
 
 
 def _pct(a, q):
@@ -375,6 +374,7 @@ def main() -> int:
         for f in r["failures"]:
             print("FAIL", f)
         print("door candidate wrong on cases", r["door_fail"])
+        print("compass error > 1 deg (case, family, deg):", r["compass_outliers"])
     return 0
 
 

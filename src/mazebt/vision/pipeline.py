@@ -21,7 +21,7 @@ from mazebt.vision.junctions import Analysis, analyse
 from mazebt.vision.landmarks import extract, from_fits, hough_fits
 from mazebt.vision.minimap import Minimap, build_minimap
 from mazebt.vision.perception import Junction, JunctionKind, Perception, Quality
-from mazebt.vision.points import Beams, beams_from_scan
+from mazebt.vision.points import beams_from_scan
 
 
 def perceive(scan: LaserScan, config: VisionConfig | None = None) -> Perception:
