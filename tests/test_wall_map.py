@@ -143,3 +143,15 @@ def test_segments_and_known_map():
         assert np.allclose(sorted([a, b]), sorted([c, d]), atol=1e-9)
     js = m.to_json()
     assert js[0]["sigma_r"] == pytest.approx(0.001)
+
+
+def test_two_pieces_of_one_new_wall_in_one_scan_found_one_wall():
+    from _landmarks import seen as seen_line
+    from mazebt.world_model.localisation import Localiser
+
+    L = Localiser()
+    pieces = [seen_line(((0.5, 1.0), (2.0, 1.0)), (0.0, 0.0, 0.0)),
+              seen_line(((2.1, 1.0), (4.0, 1.0)), (0.0, 0.0, 0.0))]   # split by a 10 cm gap
+    est = L.update(pieces)
+    assert est.added == 1 and len(L.wall_map) == 1
+    assert L.wall_map[0].length == pytest.approx(3.5, abs=1e-6)

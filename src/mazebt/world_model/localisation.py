@@ -505,11 +505,16 @@ class Localiser:
                 rejected += 1
                 continue
             mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
-            if mo.length >= self.config.map.min_new_length_m:
+            # against the map as it is now: a wall founded a moment ago from another piece of
+            # the same wall in this scan, or a match at the posterior
+            idx2, _, near2 = self.wall_map.associate(mo)
+            if idx2 is not None:
+                self.wall_map.merge(idx2, mo)
+            elif near2 or mo.length < self.config.map.min_new_length_m:
+                rejected += 1
+            else:
                 self.wall_map.add(mo)
                 added += 1
-            else:
-                rejected += 1
         # lost: as many doubtful landmarks as matching ones for a while -> open the gates again
         self._lost = self._lost + 1 if doubtful > 0 and doubtful >= associated else 0
         if self._lost >= mc.relock_after_ticks:
