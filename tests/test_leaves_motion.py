@@ -74,8 +74,10 @@ def test_take_turn_left_ends_in_the_side_corridor_facing_it():
           chosen_opening=Opening.LEFT)
     status, (x, y, a) = _drive(b, TakeTurn(), 200)
     assert status == Status.SUCCESS
-    assert abs(x - 1.2) < 0.08 and y > 0.8
-    assert abs(a - math.pi / 2) < 0.12
+    # Handed over to corridor following on the side corridor's centre line, facing it, before
+    # the mouth (0.5 m to the left).
+    assert abs(x - 1.2) < 0.08 and 0.2 < y < 0.5
+    assert abs(a - math.pi / 2) < 0.1
 
 
 def test_take_turn_right_by_parameter():
@@ -84,7 +86,7 @@ def test_take_turn_right_by_parameter():
                                 corners=[(Opening.RIGHT, corner(0.5, 1.3, 0.5))]))
     status, (x, y, a) = _drive(b, TakeTurn(opening="right"), 200)
     assert status == Status.SUCCESS
-    assert abs(x - 0.9) < 0.08 and y < -0.8 and abs(a + math.pi / 2) < 0.12
+    assert abs(x - 0.9) < 0.08 and -0.5 < y < -0.2 and abs(a + math.pi / 2) < 0.1
 
 
 def test_take_turn_fails_without_that_opening():

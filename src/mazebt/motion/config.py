@@ -29,6 +29,7 @@ class TurnParams:
     done_tolerance: float
     corner_margin: float
     align_distance: float
+    handover_heading: float
 
 
 @dataclass(frozen=True)

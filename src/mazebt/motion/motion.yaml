@@ -13,6 +13,7 @@ turn:
   min_radius: 0.15        # smallest arc radius [m]
   done_tolerance: 0.05    # position error that counts as arrived [m]
   align_distance: 0.2     # the arc ends this far before the side corridor's mouth [m]
+  handover_heading: 0.08  # after the arc, within this heading error [rad] corridor following takes over
   corner_margin: 0.12     # the footprint keeps this far from the inside corner along the path [m]
 
 turn_around:

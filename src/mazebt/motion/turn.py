@@ -37,6 +37,7 @@ class TurnPath:
     headings: np.ndarray
     step: float
     curvature: np.ndarray | None = None  # d heading / d s [1/m]; 0 on straights
+    handover: int | None = None  # index from which corridor following (vision) can take over
 
     @property
     def length(self) -> float:
@@ -122,7 +123,8 @@ def _arc_path(ahead: float, side: int, end_y: float, radius: float, params: Turn
     c = s >= s2
     x[c], y[c], h[c] = ahead, side * (radius + s[c] - s2), side * 0.5 * math.pi
     kappa = np.where(b, side / radius if radius > 0 else 0.0, 0.0)
-    return TurnPath(np.column_stack((x, y)), h, step, kappa)
+    handover = int(np.searchsorted(s, s2 - 1e-9))
+    return TurnPath(np.column_stack((x, y)), h, step, kappa, handover)
 
 
 @dataclass
@@ -160,6 +162,11 @@ class TurnTracker:
         heading_err = wrap_angle(self.path.headings[-1] - a)
         if self.progress >= last - 1 and end_err < self.params.done_tolerance \
                 and abs(heading_err) < 0.1:
+            return BaseReference(), True
+        # Once the arc is driven and the heading is on the side corridor, corridor following
+        # centres the robot into the mouth better than odometry on the corner estimate can.
+        if self.path.handover is not None and self.progress >= self.path.handover \
+                and abs(heading_err) < self.params.handover_heading:
             return BaseReference(), True
         look = min(last, self.progress + max(1, int(0.08 / self.path.step)))
         tx, ty = pts[look]
