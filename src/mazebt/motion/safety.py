@@ -102,7 +102,10 @@ def safe_reference(
         return ref, 1.0
     hx = footprint.length / 2 + params.margin
     hy = footprint.width / 2 + params.margin
-    reach = math.hypot(hx, hy) + 0.5 * params.horizon + 0.2
+    # Only points the sweep can reach matter: the grown box's half-diagonal plus how far the
+    # commanded motion carries any of its corners over the horizon.
+    radius = math.hypot(hx, hy)
+    reach = radius + params.horizon * (math.hypot(ref.vx, ref.vy) + abs(ref.omega) * radius)
     near = points[np.einsum("ij,ij->i", points, points) < reach * reach]
     if len(near) == 0:
         return ref, 1.0
