@@ -18,7 +18,8 @@ from mazebt.errors import Problem, UserError
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "perceive", help="run laser vision on one simulated scan and print the perception",
-        description=__doc__.splitlines()[0])
+        description="Place the simulated robot at a pose, take one laser scan, run laser vision "
+                    "on it and print the perception record as one JSON object.")
     p.add_argument("world", metavar="WORLD", help="a world file or a shipped world's name")
     p.add_argument("--pose", nargs=3, type=float, metavar=("X", "Y", "THETA"), required=True,
                    help="robot pose in the world [m, m, rad]")
