@@ -64,15 +64,19 @@ def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> None:
 def loads(text: str, name: str = "<string>") -> tuple[Any, Source]:
     """Parse YAML text; malformed YAML becomes a :class:`UserError` with its line."""
     source = Source(name)
+    loader = yaml.SafeLoader(text)
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        # Compose once; the same node tree gives both the data and the line numbers.
+        node = loader.get_single_node()
+        data = loader.construct_document(node) if node is not None else None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
         raise UserError(Problem(name, "", f"malformed YAML: {exc.problem or exc}", line)) from None
     except yaml.YAMLError as exc:
         raise UserError(Problem(name, "", f"malformed YAML: {exc}")) from None
+    finally:
+        loader.dispose()
     if node is not None:
         _walk(node, (), source.lines)
     return data, source
