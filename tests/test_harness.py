@@ -297,3 +297,15 @@ def test_a_folder_named_like_a_shipped_tree_does_not_shadow_it(tmp_path, monkeyp
     monkeypatch.chdir(tmp_path)
     (tmp_path / "corridor").mkdir()
     assert harness.resolve_tree("corridor") == harness.TREES_DIR / "corridor.yaml"
+
+
+@pytest.mark.xfail(strict=True, reason="the default run (maze_2015, maze tree, seed 0) ends "
+                   "'idle': FollowCorridor drives to 5 cm of the pillar's east face at about "
+                   "(3.15, 2.50) facing west, fails as blocked, and TurnAround then asks omega "
+                   "1.2 rad/s in place, which the safety guard scales to 0 (turning the 0.2 x "
+                   "0.4 m footprint needs 0.25 m clearance); nothing backs off or times out")
+def test_the_default_run_leaves_the_2015_maze():
+    s = harness.run().summary
+    assert s["world"] == "maze_2015" and Path(s["tree"]).stem == harness.DEFAULT_TREE
+    assert s["collisions"] == 0
+    assert s["outcome"] == "exit"

@@ -139,26 +139,44 @@ def test_record_creates_a_node_ahead_with_its_world_openings():
     node = b.read("current_node")
     assert len(g) == 1 and node in g
     assert g.position(node) == pytest.approx((0.5, 0.0))
-    # Facing east: left is north, front east, and the corridor behind is west.
-    assert set(g.openings(node)) == {N, E, W}
+    # Facing east: left is north, front east. No departure yet (the start): the way behind may
+    # be a wall, so it is not an opening.
+    assert set(g.openings(node)) == {N, E}
     assert all(r.state is S.UNEXPLORED for r in g.openings(node).values())
     assert g.kind(node) is K.JUNCTION
 
 
+def test_record_counts_the_way_behind_once_the_robot_came_along_it():
+    g = JunctionGraph()
+    n0 = g.add_node(-2.0, 0.0, K.JUNCTION, [E, N])
+    b = World(g)
+    b.set(departure=(n0, E, 0.0), odometry_m=2.0)
+    b.put(perception=junction(K.JUNCTION, (Opening.LEFT, Opening.FRONT), 0.5))
+    tick(RecordJunction())
+    node = b.read("current_node")
+    assert node != n0
+    assert set(g.openings(node)) == {N, E, W}
+    assert g.opening(node, W).state is S.EXPLORED      # the corridor just driven
+
+
 def test_record_merges_a_revisit_into_the_known_node():
-    b = World()
+    g = JunctionGraph()
+    n0 = g.add_node(-2.0, 0.0, K.JUNCTION, [E])
+    b = World(g)
+    b.set(departure=(n0, E, 0.0), odometry_m=2.0)
     b.put(perception=junction(K.JUNCTION, (Opening.LEFT,), 0.5))
     tick(RecordJunction())
     first = b.read("current_node")
+    assert set(g.openings(first)) == {N, W}
     # Seen again from a little farther on, with the far side's opening now visible too.
-    b.set(pose=(0.2, 0.05, EAST), odometry_m=0.2)
+    b.set(pose=(0.2, 0.05, EAST), odometry_m=2.2)
     b.put(perception=junction(K.JUNCTION, (Opening.LEFT, Opening.RIGHT), 0.3))
     leaf = RecordJunction()
     assert tick(leaf) == Status.SUCCESS
-    g = b.read("graph")
-    assert b.read("current_node") == first and len(g) == 1
+    assert b.read("current_node") == first and len(g) == 2
     assert "known" in leaf.feedback_message
     assert set(g.openings(first)) == {N, SO, W}
+    assert g.graph.number_of_edges() == 1              # the same corridor, not a second one
 
 
 def test_record_notes_the_corridor_driven_from_the_departure():
@@ -412,23 +430,29 @@ def test_mark_refuses_an_unknown_state():
 
 
 def test_record_decide_mark_round_trip_on_a_t_junction():
-    """Arrive at a T, record it, decide (right-hand: right), find the way blocked, mark it, decide
-    again: the solver now picks the other side."""
-    b = World()
+    """Arrive at a T along a corridor, record it, decide (right-hand: right), find the way
+    blocked, mark it, decide again: the solver now picks the other side."""
+    g = JunctionGraph()
+    n0 = g.add_node(-3.0, 0.0, K.JUNCTION, [E])
+    b = World(g)
+    b.set(departure=(n0, E, 0.0), odometry_m=3.0)
     b.put(perception=junction(K.JUNCTION, (Opening.LEFT, Opening.RIGHT), 0.4))
     assert tick(NewDecisionPoint()) == Status.SUCCESS
     assert tick(RecordJunction()) == Status.SUCCESS
     assert tick(Decide(solver="right_hand")) == Status.SUCCESS
     node = b.read("current_node")
+    assert set(g.openings(node)) == {N, SO, W}
     assert b.read("decision").direction is SO and b.read("chosen_opening") is Opening.RIGHT
+    assert b.read("departure") == (node, SO, 3.0)
     assert tick(NewDecisionPoint()) == Status.FAILURE        # decided here already
     assert tick(MarkOpening(state="blocked")) == Status.SUCCESS
+    assert g.opening(node, SO).state is S.BLOCKED
     # Still facing east into the T: right is closed now, there is no front, so left.
     assert tick(Decide(solver="right_hand")) == Status.SUCCESS
     assert b.read("decision").direction is N
     assert b.read("chosen_opening") is Opening.LEFT
     assert b.read("departure")[:2] == (node, N)
-    # Facing south (the robot had begun the right turn): north is behind it now.
+    # Facing south (the robot had begun the right turn): right of south is the way back.
     b.set(pose=(0.4, 0.0, -math.pi / 2))
     assert tick(Decide(solver="right_hand")) == Status.SUCCESS
-    assert b.read("decision").direction is W                 # right of south: the way back
+    assert b.read("decision").direction is W
