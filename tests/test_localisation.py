@@ -282,3 +282,12 @@ def test_simulated_corridor_run_with_vision_landmarks_beats_drifting_odometry():
     assert abs(math.degrees(wrap_angle(est.pose[2] - truth[2]))) < 0.5
     assert abs(est.pose[0] - truth[0]) <= abs(odo.x - truth[0]) + 0.02
     assert 4 <= len(L.wall_map) <= 10                      # six walls in the world, some unseen
+
+
+def test_odometry_heading_crossing_pi_is_a_small_turn_not_a_jump():
+    L = loc.Localiser(pose=(0.0, 0.0, math.pi - 0.01))
+    L.step(Odometry(0.0, 0.0, math.pi - 0.01, 0.0), [])
+    est = L.step(Odometry(0.0, 0.0, -math.pi + 0.01, 0.1), [])
+    assert not est.odometry_skipped
+    assert wrap_angle(est.pose[2] - (math.pi + 0.01)) == pytest.approx(0.0, abs=1e-12)
+    assert -math.pi <= est.pose[2] < math.pi
