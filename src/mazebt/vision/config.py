@@ -61,6 +61,7 @@ class JunctionConfig:
     seen_min_m: float
     front_min_m: float
     front_width_m: float
+    front_lateral_m: float
     group_gap_m: float
     max_corridor_m: float
     open_space_m: float

@@ -248,9 +248,12 @@ def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
     # Beside (the robot's centre not yet past the far edge) or ahead within reach.
     # (An opening's near edge is seen late behind the corner: allow half a box of slack.)
     runs = [r for r in runs if r.x_far >= 0.0 and r.x_near <= cfg.reach_m + cfg.box_along_m / 2]
+    # The way ahead is a lane the robot reaches by driving on: within its corridor's walls and
+    # at most front_lateral_m to either side of its line. (Bounded by the walls alone, a wide
+    # crossing area let the band slip 1 m sideways into a corridor beside a pillar ahead.)
     lat = cfg.max_corridor_m / 2
-    y_hi = (a1 if a1 is not None else lat) + cfg.mouth_offset_m
-    y_lo = -(a2 if a2 is not None else lat) - cfg.mouth_offset_m
+    y_hi = min((a1 if a1 is not None else lat) + cfg.mouth_offset_m, cfg.front_lateral_m)
+    y_lo = max(-(a2 if a2 is not None else lat) - cfg.mouth_offset_m, -cfg.front_lateral_m)
     front0 = front_free(mm, 0.0, y_lo, y_hi, cfg)
     runs = [r for r in runs if r.x_near < front0]
     d_open = open_space(mm, cfg)

@@ -49,6 +49,10 @@ junction:
   front_min_m: 0.40         # the way ahead is open when the box runs free this far past a junction
   front_width_m: 0.25       # width of the band tested ahead: less than the robot's 0.4 m, since the
                             # noisy walls of a 0.5 m corridor leave only ~0.3 m of seen-free cells
+  front_lateral_m: 0.25     # the band ahead may lie at most this far to either side of the robot's
+                            # line (the shift of a corridor that continues jogged by up to 0.2 m);
+                            # a path ahead that starts farther out (beside a pillar or the far
+                            # wall of a crossing area) is reached by a turn, so it is no FRONT
   group_gap_m: 0.30         # left and right openings this close along x form one junction
   max_corridor_m: 1.5       # the widest corridor (course rules)
   open_space_m: 1.7         # a free square of this side (wider than any corridor) is open space
