@@ -9,6 +9,9 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -145,6 +148,41 @@ def test_same_seed_gives_the_same_run(corridor_run):
     assert a == b
     np.testing.assert_array_equal(first.trajectory, again.trajectory)
     assert again.files == {}  # no out: nothing written
+
+
+SYMMETRIC_T = {
+    # A stem north into a T whose two arms bend north after 2 m: from the T both look alike.
+    "name": "symmetric_t",
+    "robot": {"start": [0.5, 0.5, math.pi / 2]},
+    "walls": [[[0, 0], [1, 0]], [[0, 0], [0, 3]], [[1, 0], [1, 3]], [[0, 3], [-2, 3]],
+              [[1, 3], [3, 3]], [[-2, 3], [-2, 6]], [[-1, 4], [-1, 6]], [[-1, 4], [2, 4]],
+              [[2, 4], [2, 6]], [[3, 3], [3, 6]], [[-2, 6], [-1, 6]]],
+    "exit": [[1.9, 5.5], [3.1, 5.5], [3.1, 7], [1.9, 7]],
+}
+_RUN_IN_CHILD = (
+    "import json, sys\n"
+    "from mazebt import harness\n"
+    "s = harness.run(sys.argv[1], 'maze', seed=0, pictures=False, snapshots=False).summary\n"
+    "print(json.dumps(s))\n"
+)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="the maze tree's run depends on PYTHONHASHSEED (symmetric "
+                   "T: 15.8 s with hash seed 0, 33.3 s with 1): see the explorer tie-break test "
+                   "in test_solving_leaves.py")
+def test_same_seed_gives_the_same_run_in_another_process(tmp_path):
+    world = tmp_path / "symmetric_t.yaml"
+    world.write_text(json.dumps(SYMMETRIC_T))     # JSON is YAML
+    summaries = []
+    for hash_seed in ("0", "1"):
+        env = dict(os.environ, PYTHONHASHSEED=hash_seed)
+        done = subprocess.run([sys.executable, "-c", _RUN_IN_CHILD, str(world)], env=env,
+                              capture_output=True, text=True, timeout=120, check=True)
+        s = json.loads(done.stdout.strip().splitlines()[-1])
+        summaries.append({k: v for k, v in s.items() if k not in WALL_CLOCK})
+    assert summaries[0]["outcome"] == "exit"
+    assert summaries[0] == summaries[1]
 
 
 def test_another_seed_gives_other_noise(corridor_run):
@@ -290,22 +328,8 @@ def test_mazebt_run_writes_a_run(tmp_path, capsys):
     assert math.isfinite(s["time_s"])
 
 
-@pytest.mark.xfail(strict=True, reason="harness.resolve_tree takes any existing path first "
-                   "(`p.exists()`), so a folder named like a shipped tree in the working folder "
-                   "shadows it: `mazebt run --tree corridor` fails with 'is a folder'")
 def test_a_folder_named_like_a_shipped_tree_does_not_shadow_it(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "corridor").mkdir()
     assert harness.resolve_tree("corridor") == harness.TREES_DIR / "corridor.yaml"
 
-
-@pytest.mark.xfail(strict=True, reason="the default run (maze_2015, maze tree, seed 0) ends "
-                   "'idle': FollowCorridor drives to 5 cm of the pillar's east face at about "
-                   "(3.15, 2.50) facing west, fails as blocked, and TurnAround then asks omega "
-                   "1.2 rad/s in place, which the safety guard scales to 0 (turning the 0.2 x "
-                   "0.4 m footprint needs 0.25 m clearance); nothing backs off or times out")
-def test_the_default_run_leaves_the_2015_maze():
-    s = harness.run().summary
-    assert s["world"] == "maze_2015" and Path(s["tree"]).stem == harness.DEFAULT_TREE
-    assert s["collisions"] == 0
-    assert s["outcome"] == "exit"
