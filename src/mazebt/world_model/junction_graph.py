@@ -481,7 +481,7 @@ class JunctionGraph:
             node, created, gate = best[2], False, best[3]
             self._fuse(node, px, py, junction.kind, d)
         recs = self.openings(node)
-        for direction in signature:
+        for direction in sorted(signature, key=lambda dd: dd.quarter):  # canonical order
             recs.setdefault(direction, OpeningRecord())
         if door_candidate:
             rec = recs.setdefault(h, OpeningRecord(OpeningState.DOOR))
@@ -618,7 +618,9 @@ class JunctionGraph:
         (cost 0 straight on, ``turn_90_m`` for a quarter turn, ``turn_180_m`` for turning round),
         then drives a passable corridor (cost = its length) and arrives heading
         ``opposite(far port)``. A target opening is reached once the robot has turned to it.
-        Equal costs go to the state reached first (deterministic for a given graph).
+        Equal costs go to the state reached first, expanding a node's ports in the order right,
+        front, left, back of the robot's heading there: the result does not depend on the order
+        in which openings were recorded.
 
         Args:
             node: where the robot is.
@@ -691,7 +693,10 @@ class JunctionGraph:
                 nexts = [(("at", other, port.opposite),
                           self.edge(self.openings(n)[dd].edge)["length"])]
             else:
-                nexts = [(("out", n, d), turn[quarter_turns(dd, d)]) for d in self.openings(n)]
+                # right, front, left, back: the tie-break never depends on storage order
+                recs = self.openings(n)
+                nexts = [(("out", n, d), turn[quarter_turns(dd, d)])
+                         for d in (dd.right, dd, dd.left, dd.opposite) if d in recs]
             for nst, w in nexts:
                 c = cost + w
                 if nst not in done and c < best.get(nst, math.inf):
