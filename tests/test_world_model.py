@@ -1,15 +1,21 @@
-"""The world model: compass-held heading, dead reckoning from odometry increments, path length.
+"""The world model: compass-held heading, dead reckoning from odometry increments, path length,
+and the hand-over to a localiser.
 
 No simulator: perceptions come from leafkit with chosen misalignments, odometry is scripted. The
-grid invariant checked throughout: with a trusted compass reading e_z, the published heading
-a_map satisfies a_map + e_z = k * pi/2 (the robot turned by e_z would lie along the walls).
+compass tests switch localisation off (``WorldModelConfig(localisation=False, ...)``); the grid
+invariant checked there: with a trusted compass reading e_z, the published heading a_map
+satisfies a_map + e_z = k * pi/2 (the robot turned by e_z would lie along the walls).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import subprocess
+import sys
+from types import SimpleNamespace
 
+import numpy as np
 import py_trees
 import pytest
 from py_trees.common import Access
@@ -18,7 +24,15 @@ from leafkit import perception
 from mazebt.robot.messages import Odometry
 from mazebt.vision.perception import Quality
 from mazebt.world_model.junction_graph import JunctionGraph
-from mazebt.world_model.model import WORLD_ANGLE, WorldModel, snap
+from mazebt.world_model.model import (WORLD_ANGLE, WorldModel, WorldModelConfig,
+                                      load_world_model_config, snap)
+from mazebt.world_model.model import WorldModelConfig
+
+
+def compass_model():
+    """The world model without localisation: compass-held dead reckoning only."""
+    return WorldModel(WorldModelConfig(localisation=False, compass_gain=1.0, fix_sigma_m=0.05))
+
 
 Q = math.pi / 2
 
@@ -28,9 +42,14 @@ def off_grid(a: float) -> float:
     return abs(a - snap(a))
 
 
+def compass_model(gain: float = 1.0) -> WorldModel:
+    """The world model without localisation: compass-held dead reckoning."""
+    return WorldModel(WorldModelConfig(localisation=False, compass_gain=gain, fix_sigma_m=0.05))
+
+
 def reader() -> py_trees.blackboard.Client:
     c = py_trees.blackboard.Client(name="test-reader")
-    for k in ("pose", "odometry_m", "graph"):
+    for k in ("pose", "odometry_m", "graph", "pose_covariance", "wall_map"):
         c.register_key(key=k, access=Access.READ, remap_to="/" + k)
     return c
 
@@ -69,7 +88,7 @@ def test_snap_to_the_world_angle():
 
 
 def test_first_reading_turns_the_map_frame_onto_the_grid():
-    wm = WorldModel()
+    wm = compass_model()
     # Odometry says 0.3 rad; the compass says turning 0.05 rad more would align with a wall.
     drive(wm, [Odometry(1.0, 0.0, 0.3, 0.0)], e_z=0.05)
     x, y, a = wm.pose
@@ -80,7 +99,7 @@ def test_first_reading_turns_the_map_frame_onto_the_grid():
 
 
 def test_heading_stays_on_the_grid_while_odometry_drifts():
-    wm = WorldModel()
+    wm = compass_model()
     odoms = drifting_odometry(40)
     for o in odoms:
         drive(wm, [o], e_z=0.0)
@@ -96,7 +115,7 @@ def test_heading_stays_on_the_grid_while_odometry_drifts():
 def test_heading_with_a_misaligned_robot_stays_on_the_grid():
     """The robot crabs along at 0.1 rad off the walls while odometry drifts: a_map + e_z stays on
     the grid, so a_map tracks the true 0.1 rad offset, not odometry's."""
-    wm = WorldModel()
+    wm = compass_model()
     odoms = drifting_odometry(30, drift=0.02)
     for o in odoms:
         drive(wm, [o], e_z=-0.1)
@@ -105,7 +124,7 @@ def test_heading_with_a_misaligned_robot_stays_on_the_grid():
 
 
 def test_without_a_compass_the_heading_follows_odometry():
-    wm = WorldModel()
+    wm = compass_model()
     odoms = drifting_odometry(20)
     drive(wm, odoms, e_z=None)
     assert wm.pose[2] == pytest.approx(odoms[-1].a)
@@ -113,7 +132,7 @@ def test_without_a_compass_the_heading_follows_odometry():
 
 @pytest.mark.parametrize("flag", [Quality.LARGE_MISALIGNMENT, Quality.NO_STRONG_LINE])
 def test_an_untrusted_compass_is_ignored(flag):
-    wm = WorldModel()
+    wm = compass_model()
     odoms = drifting_odometry(10)
     drive(wm, odoms[:1], e_z=0.0)
     drive(wm, odoms[1:], e_z=0.0, quality={flag})
@@ -121,7 +140,7 @@ def test_an_untrusted_compass_is_ignored(flag):
 
 
 def test_a_large_misalignment_is_not_trusted_mid_turn():
-    wm = WorldModel()
+    wm = compass_model()
     drive(wm, [Odometry(0, 0, 0.0, 0)], e_z=0.0)
     drive(wm, [Odometry(0, 0, 0.7, 0.1)], e_z=-0.7)   # |e_z| >= 0.35: ambiguous
     assert wm.pose[2] == pytest.approx(0.7)
@@ -130,11 +149,11 @@ def test_a_large_misalignment_is_not_trusted_mid_turn():
 
 
 def test_compass_gain_applies_a_fraction_of_the_correction():
-    wm = WorldModel(compass_gain=0.5)
+    wm = compass_model(gain=0.5)
     drive(wm, [Odometry(0, 0, 0.0, 0)], e_z=0.0)
     drive(wm, [Odometry(0, 0, 0.2, 0.1)], e_z=0.0)
     assert wm.pose[2] == pytest.approx(0.1)
-    wm0 = WorldModel(compass_gain=0.0)
+    wm0 = compass_model(gain=0.0)
     drive(wm0, [Odometry(0, 0, 0.0, 0), Odometry(0, 0, 0.2, 0.1)], e_z=0.0)
     assert wm0.pose[2] == pytest.approx(0.2)
 
@@ -143,7 +162,7 @@ def test_compass_gain_applies_a_fraction_of_the_correction():
 
 
 def test_pose_integrates_odometry_increments():
-    wm = WorldModel()
+    wm = compass_model()
     path = [Odometry(0, 0, 0, 0), Odometry(1, 0, 0, 1), Odometry(1, 0, Q, 2),
             Odometry(1, 1, Q, 3), Odometry(1, 1, math.pi, 4), Odometry(0.5, 1, math.pi, 5)]
     for o in path:
@@ -156,7 +175,7 @@ def test_pose_integrates_odometry_increments():
 def test_increments_are_taken_in_the_body_frame_and_turned_into_the_map_frame():
     """Odometry's frame is turned 0.3 rad against the map (first compass reading): a step that
     odometry sees along its heading is a step along the map heading."""
-    wm = WorldModel()
+    wm = compass_model()
     drive(wm, [Odometry(0, 0, 0.3, 0)], e_z=0.0)         # aligned: map heading 0, odometry 0.3
     assert wm.pose == pytest.approx((0, 0, 0))
     drive(wm, [Odometry(math.cos(0.3), math.sin(0.3), 0.3, 1)], e_z=0.0)    # 1 m ahead
@@ -170,7 +189,7 @@ def test_increments_are_taken_in_the_body_frame_and_turned_into_the_map_frame():
 def test_dead_reckoning_reproduces_odometry_along_an_arc():
     """Map frame = odometry frame and no compass: dead reckoning from exact odometry increments
     along a turn at full speed (0.5 m/s, 1.2 rad/s, 10 Hz) must give back odometry's pose."""
-    wm = WorldModel()
+    wm = compass_model()
     v, w, dt = 0.5, 1.2, 0.1
     r = v / w
     for k in range(14):
@@ -183,7 +202,7 @@ def test_dead_reckoning_reproduces_odometry_along_an_arc():
 
 
 def test_odometry_length_accumulates():
-    wm = WorldModel()
+    wm = compass_model()
     path = [Odometry(0, 0, 0, 0), Odometry(0.3, 0.4, 0, 1), Odometry(0.3, 0.4, 1.0, 2),
             Odometry(0.3, 1.4, 1.0, 3), Odometry(0.3, 1.4, 1.0, 4)]
     lengths = []
@@ -197,7 +216,7 @@ def test_odometry_length_accumulates():
 
 
 def test_no_odometry_changes_nothing():
-    wm = WorldModel()
+    wm = compass_model()
     wm.update(perception(), None)
     assert wm.pose is None and wm.odometry_m == 0.0
     drive(wm, [Odometry(1, 2, 0, 0)], e_z=0.0)
@@ -209,7 +228,7 @@ def test_no_odometry_changes_nothing():
 
 
 def test_pose_length_and_graph_are_on_the_blackboard():
-    wm = WorldModel()
+    wm = compass_model()
     bb = reader()
     assert isinstance(bb.graph, JunctionGraph) and bb.graph is wm.graph
     drive(wm, [Odometry(0, 0, 0, 0), Odometry(0.2, 0, 0, 1)], e_z=0.0)
@@ -217,17 +236,71 @@ def test_pose_length_and_graph_are_on_the_blackboard():
     assert bb.odometry_m == pytest.approx(0.2)
 
 
-def test_a_localiser_refines_the_published_pose():
-    class Shift:
-        def __init__(self):
-            self.calls = []
+class FakeLocaliser:
+    """Records its inputs; its estimate is the odometry shifted 0.1 m along x."""
 
-        def step(self, pose, perception, odometry):
-            self.calls.append(pose)
-            return (pose[0] + 0.1, pose[1], pose[2])
+    def __init__(self, sigma: float):
+        self.calls = []
+        self.sigma = sigma
+        self.wall_map = object()
 
-    loc = Shift()
+    def step(self, odometry, landmarks):
+        self.calls.append((odometry, landmarks))
+        cov = np.diag([self.sigma ** 2, self.sigma ** 2, 0.01])
+        return SimpleNamespace(pose=(odometry.x + 0.1, odometry.y, odometry.a), covariance=cov)
+
+
+def test_a_localiser_gives_the_published_pose():
+    loc = FakeLocaliser(sigma=0.5)
     wm = WorldModel(localiser=loc)
-    drive(wm, [Odometry(0, 0, 0, 0)], e_z=0.0)
-    assert loc.calls == [pytest.approx((0, 0, 0))]
-    assert reader().pose == pytest.approx((0.1, 0, 0))
+    p = perception(e_z=0.0)
+    wm.update(p, Odometry(0.0, 0.0, 0.0, 0.0))
+    wm.update(p, Odometry(0.3, 0.0, 0.0, 0.1))
+    assert [c[0].x for c in loc.calls] == [0.0, 0.3]
+    assert loc.calls[1][1] == p.landmarks
+    bb = reader()
+    assert bb.pose == pytest.approx((0.4, 0.0, 0.0)) and wm.pose == bb.pose
+    assert bb.pose_covariance[0, 0] == pytest.approx(0.25)
+    assert bb.wall_map is loc.wall_map
+    assert bb.odometry_m == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("sigma,fix", [(0.02, True), (0.5, False)])
+def test_a_confident_estimate_is_a_fix_for_the_junction_graph(sigma, fix):
+    loc = FakeLocaliser(sigma=sigma)
+    wm = WorldModel(WorldModelConfig(True, 1.0, 0.05), localiser=loc)
+    drive(wm, [Odometry(0, 0, 0, 0), Odometry(2.0, 0, 0, 1)], e_z=0.0)
+    # After a fix the graph's drift allowance restarts from the current path length.
+    assert (wm.graph._fix_m == pytest.approx(2.0)) is fix
+
+
+def test_localisation_is_on_by_default_and_builds_its_localiser():
+    assert load_world_model_config().localisation is True
+    wm = WorldModel()
+    drive(wm, [Odometry(0, 0, 0, 0), Odometry(0.2, 0, 0, 0.1)], e_z=0.0)
+    assert wm.localiser is not None
+    assert wm.pose == pytest.approx((0.2, 0.0, 0.0), abs=0.05)
+    assert reader().pose_covariance.shape == (3, 3)
+
+
+_FIRST_UPDATE = """
+import sys
+from mazebt.robot.messages import Odometry
+from mazebt.vision.perception import Junction, JunctionKind, Perception
+from mazebt.world_model.model import WorldModel
+wm = WorldModel()
+before = set(sys.modules)
+wm.update(Perception(0.0, 0.0, 0.0, Junction(JunctionKind.CORRIDOR)), Odometry(0, 0, 0, 0))
+print(" ".join(sorted(m for m in set(sys.modules) - before if "." not in m)))
+"""
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="model.py imports the localisation "
+                   "module (and with it filterpy and scipy.stats) inside the first update(), so "
+                   "the first control tick of every run stalls for about a second (0.86 s "
+                   "measured) and tick_ms_p99 of short runs is inflated")
+def test_the_first_update_imports_nothing_new():
+    """Everything the loop needs is loaded when the world model is built, not in a tick."""
+    done = subprocess.run([sys.executable, "-c", _FIRST_UPDATE], capture_output=True, text=True,
+                          timeout=120, check=True)
+    assert done.stdout.split() == []
