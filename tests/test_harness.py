@@ -81,7 +81,9 @@ def test_summary_is_consistent(corridor_run):
     assert s["ticks"] == len(result.log.ticks) == len(result.trajectory)
     # One tick per control period: simulated time is the number of ticks times the period.
     assert abs(s["time_s"] - s["ticks"] * PERIOD) <= PERIOD + 1e-9
-    assert s["tick_ms_p99"] >= s["tick_ms_mean"] > 0.0
+    ms = result.log.tick_ms()
+    assert s["tick_ms_mean"] == pytest.approx(ms.mean(), abs=1e-3) and s["tick_ms_mean"] > 0.0
+    assert s["tick_ms_p99"] == pytest.approx(np.percentile(ms, 99), abs=1e-3)
     assert s["door_requests"] == 0
     assert s["distance_m"] >= 0.9 * s["oracle_length_m"]
 
@@ -129,9 +131,10 @@ def test_trajectory_csv_holds_truth_and_odometry_per_tick(corridor_run):
     result, out, _ = corridor_run
     with open(out / "trajectory.csv") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == ["t", "x", "y", "theta", "odom_x", "odom_y", "odom_a"]
+    assert rows[0] == ["t", "x", "y", "theta", "odom_x", "odom_y", "odom_a", "est_x", "est_y",
+                       "est_a"]
     data = np.array(rows[1:], dtype=float)
-    assert data.shape == (result.summary["ticks"], 7)
+    assert data.shape == (result.summary["ticks"], 10)
     assert np.all(np.diff(data[:, 0]) > 0)
     np.testing.assert_allclose(data[:, :4], result.trajectory, atol=1e-4)
     assert data[0, 1:3] == pytest.approx([0.0, 0.0], abs=1e-4)
@@ -167,10 +170,6 @@ _RUN_IN_CHILD = (
 )
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="the maze tree's run depends on PYTHONHASHSEED (symmetric "
-                   "T: 15.8 s with hash seed 0, 33.3 s with 1): see the explorer tie-break test "
-                   "in test_solving_leaves.py")
 def test_same_seed_gives_the_same_run_in_another_process(tmp_path):
     world = tmp_path / "symmetric_t.yaml"
     world.write_text(json.dumps(SYMMETRIC_T))     # JSON is YAML
@@ -333,3 +332,14 @@ def test_a_folder_named_like_a_shipped_tree_does_not_shadow_it(tmp_path, monkeyp
     (tmp_path / "corridor").mkdir()
     assert harness.resolve_tree("corridor") == harness.TREES_DIR / "corridor.yaml"
 
+
+def test_mazebt_run_with_a_negative_seed_exits_2(tmp_path, capsys):
+    # Refused by argparse (SystemExit 2 with usage) or as a UserError (return 2): either is fine.
+    try:
+        code = main(["run", "corridor_left", "--tree", "corridor", "--seed", "-1", "--quiet",
+                     "--out", str(tmp_path / "o")])
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and "seed" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()

@@ -458,15 +458,7 @@ def test_record_decide_mark_round_trip_on_a_t_junction():
     assert b.read("decision").direction is W
 
 
-ORDER_BUG = pytest.mark.xfail(
-    strict=True, reason="explorer breaks equal-cost ties first-come, first-served in "
-    "JunctionGraph._search, i.e. by the order a node's openings were inserted; observe() inserts "
-    "them by iterating a set of Direction (a str enum), whose order changes with PYTHONHASHSEED, "
-    "so the same run differs between processes")
-
-
-@pytest.mark.parametrize("solver", [pytest.param("explorer", marks=ORDER_BUG), "tremaux",
-                                    "right_hand"])
+@pytest.mark.parametrize("solver", ["explorer", "tremaux", "right_hand"])
 def test_decide_does_not_depend_on_the_order_openings_were_recorded(solver):
     """A symmetric T (left and right unexplored, same cost): which side is taken is the solver's
     choice, but it must be the same however the graph stored the openings."""
