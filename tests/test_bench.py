@@ -361,10 +361,35 @@ def test_mazebt_bench_runs_a_tiny_suite(tmp_path, capsys):
         assert (out / name).is_file(), name
 
 
-@pytest.mark.xfail(strict=True, reason="bench.resolve_suite takes any existing path first "
-                   "(`p.exists()`), so a folder named like a shipped suite in the working folder "
-                   "(e.g. a bench --out folder) shadows it")
 def test_a_folder_named_like_a_shipped_suite_does_not_shadow_it(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "corridor").mkdir()
     assert bench.resolve_suite("corridor") == bench.SUITES_DIR / "corridor.yaml"
+
+
+IN_EXIT_WORLD = """\
+name: in_exit
+robot: {start: [0.5, 0.5, 0.0]}
+walls: [[[5, 5], [6, 5]]]
+exit: [[0, 0], [1, 0], [1, 1], [0, 1]]
+"""
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="bench labels a run's tree by its "
+                   "file stem (run_one: Path(spec.tree).stem), so two different tree files with "
+                   "the same name (the shipped corridor and variant/corridor.yaml) are tabulated "
+                   "and aggregated as one tree")
+def test_two_trees_with_the_same_file_name_are_not_merged(tmp_path):
+    (tmp_path / "variant").mkdir()
+    shipped = Path(bench.__file__).parent / "data" / "trees" / "corridor.yaml"
+    (tmp_path / "variant" / "corridor.yaml").write_text(shipped.read_text())
+    (tmp_path / "in_exit.yaml").write_text(IN_EXIT_WORLD)   # ends after one tick
+    p = suite_file(tmp_path, "trees: [corridor, variant/corridor.yaml]\nworlds: [in_exit.yaml]\n")
+    try:
+        suite = load_suite(p)
+    except UserError as exc:   # refusing the clash is a fix too
+        assert "corridor" in str(exc)
+        return
+    rows = [bench.run_one(spec) for spec in suite.runs]
+    assert len({r["tree"] for r in rows}) == 2
+    assert len(aggregate(rows)) == 2
