@@ -359,9 +359,6 @@ class Boom(Leaf):
         return Status.RUNNING
 
 
-@pytest.mark.xfail(strict=True, reason="Supervisor.run sends the final STOP only when the loop "
-                   "ends normally: an exception (or Ctrl-C) in a tick leaves the base driving on "
-                   "its last reference, which a real robot keeps applying")
 @pytest.mark.parametrize("exc", [RuntimeError, KeyboardInterrupt])
 def test_run_stops_the_base_when_a_tick_raises(exc):
     events: list = []

@@ -36,10 +36,11 @@ import numpy as np
 
 from mazebt import yamlsource
 from mazebt.errors import UserError
+from mazebt.shipped import DATA, resolve
 from mazebt.simulator.generator import resolve_options
 from mazebt.validate import Checker
 
-SUITES_DIR = Path(__file__).resolve().parent / "data" / "suites"
+SUITES_DIR = DATA / "suites"
 
 
 @dataclass(frozen=True)
@@ -60,17 +61,8 @@ class Suite:
 
 
 def resolve_suite(name_or_path: str) -> Path:
-    from mazebt.errors import Problem, closest
-
-    p = Path(name_or_path)
-    if p.exists():
-        return p
-    cand = SUITES_DIR / f"{name_or_path}.yaml"
-    if cand.exists():
-        return cand
-    shipped = sorted(q.stem for q in SUITES_DIR.glob("*.yaml"))
-    raise UserError(Problem(name_or_path, "", "neither a file nor a shipped suite"
-                            + closest(name_or_path, shipped) + f"; shipped: {', '.join(shipped)}"))
+    """A suite file's path from a path or a shipped suite's name (``sim/suites/NAME.yaml``)."""
+    return resolve(name_or_path, SUITES_DIR, "suite")
 
 
 def load_suite(path: str | Path) -> Suite:

@@ -23,32 +23,20 @@ from mazebt.bt import display
 from mazebt.bt.loader import build, load_tree
 from mazebt.motion.config import load_motion_config
 from mazebt.robot.config import RobotConfig, load_robot_config
+from mazebt.shipped import DATA, resolve
 from mazebt.simulator import SimRobot, Simulator, World, load_sim_config, load_world, resolve_world
 from mazebt.simulator.config import SimConfig
 from mazebt.supervisor import Supervisor, SupervisorLog
 from mazebt.vision import load_vision_config, perceive
 from mazebt.world_model.model import WorldModel
 
-TREES_DIR = Path(__file__).resolve().parent / "data" / "trees"
+TREES_DIR = DATA / "trees"
 DEFAULT_TREE = "maze"
 
 
 def resolve_tree(name_or_path: str | None) -> Path:
     """A tree file's path from a path or a shipped tree's name (``trees/NAME.yaml``)."""
-    from mazebt.errors import Problem, UserError, closest
-
-    name = name_or_path or DEFAULT_TREE
-    p = Path(name)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        if not p.exists():
-            raise UserError(Problem(str(p), "", "no such tree file"))
-        return p
-    cand = TREES_DIR / f"{name}.yaml"
-    if cand.exists():
-        return cand
-    shipped = sorted(q.stem for q in TREES_DIR.glob("*.yaml"))
-    raise UserError(Problem(name, "", "neither a file nor a shipped tree" + closest(name, shipped)
-                            + f"; shipped: {', '.join(shipped)}"))
+    return resolve(name_or_path or DEFAULT_TREE, TREES_DIR, "tree")
 
 
 @dataclass
@@ -57,6 +45,8 @@ class RunResult:
     trajectory: np.ndarray            # (N, 4): t, x, y, theta (ground truth, per tick)
     odometry: np.ndarray              # (N, 3)
     log: SupervisorLog
+    estimate: np.ndarray | None = None         # (N, 3): the robot's pose estimate (map frame)
+    wall_map: object = None                    # the localiser's wall map (map frame), if any
     graph: object = None                       # the robot's junction graph (its map frame)
     map_to_world: tuple[float, float, float] = (0.0, 0.0, 0.0)  # map frame pose in the world
     files: dict[str, Path] = field(default_factory=dict)
@@ -114,9 +104,12 @@ def run(
     last_report = [-1e9]
     wall_start = time.perf_counter()
 
+    est: list[tuple[float, float, float]] = []
+
     def on_tick(record) -> None:
         traj.append((sim.time, *sim.pose))
         odo.append(sim.odom)
+        est.append(world_model.pose if world_model.pose is not None else (math.nan,) * 3)
         if progress is not None and sim.time - last_report[0] >= 5.0:
             last_report[0] = sim.time
             progress(f"t={sim.time:6.1f} s  {record.active.split('/')[-1] or '-':<22} "
@@ -135,7 +128,10 @@ def run(
     if error:
         summary["error"] = error.strip().splitlines()[-1]
     result = RunResult(summary, np.array(traj).reshape(-1, 4), np.array(odo).reshape(-1, 3), log,
-                       graph=world_model.graph, map_to_world=_map_to_world(w, world_model))
+                       graph=world_model.graph, map_to_world=_map_to_world(w, world_model),
+                       estimate=np.array(est).reshape(-1, 3),
+                       wall_map=getattr(world_model.localiser, "wall_map", None))
+    summary.update(_pose_errors(result, w))
     if out is not None:
         result.files = write_run(result, w, root, Path(out), error, pictures)
     return result
@@ -149,6 +145,35 @@ def _map_to_world(world, world_model) -> tuple[float, float, float]:
     """
     x, y, th = world.start
     return (x, y, th - getattr(world_model, "turn", 0.0))
+
+
+def _to_world(frame: tuple[float, float, float], poses: np.ndarray) -> np.ndarray:
+    """Poses (N, 3) given in ``frame`` expressed in the world."""
+    x, y, th = frame
+    c, s = math.cos(th), math.sin(th)
+    return np.column_stack((x + c * poses[:, 0] - s * poses[:, 1],
+                            y + s * poses[:, 0] + c * poses[:, 1], poses[:, 2] + th))
+
+
+def _pose_errors(result: RunResult, world) -> dict:
+    """Estimate and plain odometry against ground truth (harness only: the robot never sees it)."""
+    truth = result.trajectory[:, 1:4]
+    if not len(truth):
+        return {}
+    est = _to_world(result.map_to_world, result.estimate)
+    odo = _to_world(world.start, result.odometry)
+    e = np.hypot(est[:, 0] - truth[:, 0], est[:, 1] - truth[:, 1])
+    h = np.abs((est[:, 2] - truth[:, 2] + math.pi) % (2 * math.pi) - math.pi)
+    o = np.hypot(odo[:, 0] - truth[:, 0], odo[:, 1] - truth[:, 1])
+    oh = np.abs((odo[:, 2] - truth[:, 2] + math.pi) % (2 * math.pi) - math.pi)
+    ok = np.isfinite(e)
+    return {
+        "pose_error_m_mean": round(float(e[ok].mean()), 4) if ok.any() else None,
+        "pose_error_m_max": round(float(e[ok].max()), 4) if ok.any() else None,
+        "heading_error_deg_max": round(float(np.degrees(h[ok].max())), 3) if ok.any() else None,
+        "odometry_error_m_max": round(float(o.max()), 4),
+        "odometry_heading_error_deg_max": round(float(np.degrees(oh.max())), 3),
+    }
 
 
 def _summary(world, world_path, tree_path, seed, sim, log, outcome, wall, robot_config,
@@ -201,9 +226,14 @@ def write_run(result: RunResult, world, root, out: Path, error: str | None, pict
     if error:
         (out / "error.txt").write_text(error)
         files["error"] = out / "error.txt"
-    np.savetxt(out / "trajectory.csv", np.column_stack((result.trajectory, result.odometry))
-               if len(result.trajectory) else np.zeros((0, 7)), delimiter=",",
-               header="t,x,y,theta,odom_x,odom_y,odom_a", comments="", fmt="%.4f")
+    np.savetxt(out / "trajectory.csv",
+               np.column_stack((result.trajectory, result.odometry, result.estimate))
+               if len(result.trajectory) else np.zeros((0, 10)), delimiter=",",
+               header="t,x,y,theta,odom_x,odom_y,odom_a,est_x,est_y,est_a", comments="",
+               fmt="%.4f")
+    if result.wall_map is not None:
+        (out / "wall_map.json").write_text(json.dumps(result.wall_map.to_json(), indent=1))
+        files["wall_map"] = out / "wall_map.json"
     files["trajectory_csv"] = out / "trajectory.csv"
     if result.graph is not None:
         result.graph.save(out / "graph.json")
@@ -235,6 +265,13 @@ def draw_run(result: RunResult, world, path: Path) -> Path:
         if len(tr):
             sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=4, cmap="viridis", zorder=5)
             fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.7)
+        if result.wall_map is not None and len(result.wall_map):
+            t = result.map_to_world
+            for k, (a, b) in enumerate(result.wall_map.segments()):
+                pts = _to_world(t, np.array([[a[0], a[1], 0.0], [b[0], b[1], 0.0]]))
+                ax.plot(pts[:, 0], pts[:, 1], color="tab:purple", lw=1.0, alpha=0.8, zorder=4,
+                        label="wall map (EKF)" if k == 0 else None)
+            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
         if result.graph is not None and len(result.graph):
             _draw_graph(ax, result.graph, result.map_to_world)
         s = result.summary

@@ -156,12 +156,16 @@ class Supervisor:
             ) -> SupervisorLog:
         """Tick at the robot's control rate until the robot is no longer ok (or ``max_ticks``)."""
         period = self.robot_config.period
-        while self.robot.ok() and (max_ticks is None or self.count < max_ticks):
-            record = self.tick()
-            if on_tick is not None:
-                on_tick(record)
-            self.robot.wait(period)
-        self.robot.send_base_reference(STOP)
+        try:
+            while self.robot.ok() and (max_ticks is None or self.count < max_ticks):
+                record = self.tick()
+                if on_tick is not None:
+                    on_tick(record)
+                self.robot.wait(period)
+        finally:
+            # Whatever ends the loop (an error, Ctrl-C), a real base would keep driving on
+            # its last reference: stop it.
+            self.robot.send_base_reference(STOP)
         return self.log
 
     def _record_changes(self) -> str:

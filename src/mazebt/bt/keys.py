@@ -18,6 +18,9 @@ COMMAND_SAFE = Key("command_safe", "the reference after the safety guard: what i
 DOOR_REQUEST = Key("door_request", "True to send an open-door request this tick", "bool")
 CHOSEN_OPENING = Key("chosen_opening", "the opening the maze-solving skill chose at this junction", "Opening")
 POSE = Key("pose", "the robot's pose (x, y, a) in the compass-aligned map frame", "tuple")
+POSE_COVARIANCE = Key("pose_covariance", "3 x 3 covariance of the pose (None without localisation)",
+                      "ndarray")
+WALL_MAP = Key("wall_map", "the localiser's map of walls (None without localisation)", "WallMap")
 ODOMETRY_M = Key("odometry_m", "odometry path length so far [m]", "float")
 GRAPH = Key("graph", "the junction graph (semantic world model)", "JunctionGraph")
 CURRENT_NODE = Key("current_node", "the graph node the robot last decided at, or None", "str")

@@ -12,6 +12,7 @@ import json
 import math
 from dataclasses import replace
 
+from mazebt.cli.args import seed
 from mazebt.errors import Problem, UserError
 
 
@@ -23,7 +24,7 @@ def register(subparsers) -> None:
     p.add_argument("world", metavar="WORLD", help="a world file or a shipped world's name")
     p.add_argument("--pose", nargs=3, type=float, metavar=("X", "Y", "THETA"), required=True,
                    help="robot pose in the world [m, m, rad]")
-    p.add_argument("--seed", type=int, default=0, help="seed of the laser noise (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the laser noise (default 0)")
     p.add_argument("--noise", type=float, default=None, metavar="SIGMA",
                    help="range noise sigma [m] (default: the simulator's, 0.01)")
     p.add_argument("--dropout", type=float, default=None, metavar="FRACTION",

@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from mazebt.cli.args import seed
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="run a tree in a simulated world and write its pictures",
@@ -14,7 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "arguments: the default maze tree in the default world (the 2015 maze).")
     p.add_argument("world", nargs="?", help="world file or shipped world name (default: maze_2015)")
     p.add_argument("--tree", help="tree file or shipped tree name (default: maze)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the simulator's noise (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the simulator's noise (default 0)")
     p.add_argument("--out", default="out/run", help="folder for the run's files (default out/run)")
     p.add_argument("--robot", help="robot configuration YAML (default: packaged robot.yaml)")
     p.add_argument("--sim", help="simulator settings YAML (default: packaged sim.yaml)")

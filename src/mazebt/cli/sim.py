@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mazebt.cli.args import seed
 from mazebt.errors import Problem, UserError
 
 COLUMNS = ("t", "vx", "vy", "omega", "door")
@@ -60,7 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "distance_m, collisions, door_requests, doors.")
     d.add_argument("world", help="world file or shipped world name")
     d.add_argument("--commands", required=True, metavar="FILE.csv", help="the schedule")
-    d.add_argument("--seed", type=int, default=0, help="seed of the simulator's noise (default 0)")
+    d.add_argument("--seed", type=seed, default=0, help="seed of the simulator's noise (default 0)")
     d.add_argument("--sim", metavar="SIM.yaml", help="simulator settings (default: packaged)")
     d.add_argument("--robot", metavar="ROBOT.yaml", help="robot configuration (default: packaged)")
     # One handler on the parent that dispatches: parent and sub-parser defaults for the same key

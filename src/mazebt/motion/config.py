@@ -35,6 +35,7 @@ class TurnParams:
 @dataclass(frozen=True)
 class TurnAroundParams:
     tolerance: float
+    clearance: float
 
 
 @dataclass(frozen=True)

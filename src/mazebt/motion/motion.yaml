@@ -18,6 +18,7 @@ turn:
 
 turn_around:
   tolerance: 0.05         # heading error that counts as done [rad]
+  clearance: 0.05         # while turning, edge away from walls nearer than half-diagonal + this [m]
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]

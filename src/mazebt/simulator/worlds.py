@@ -2,33 +2,21 @@
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
-from mazebt.errors import Problem, UserError, closest
+from mazebt.shipped import DATA, names, resolve
 
-WORLDS_DIR = Path(str(resources.files("mazebt") / "data" / "worlds"))
+WORLDS_DIR = DATA / "worlds"
 DEFAULT_WORLD = "maze_2015"
 
 
 def shipped_worlds() -> list[str]:
-    return sorted(p.stem for p in WORLDS_DIR.glob("*.yaml"))
+    return names(WORLDS_DIR)
 
 
 def resolve_world(name_or_path: str | None) -> Path:
     """A world file's path from a path or a shipped world's name (default: the 2015 maze)."""
-    name_or_path = name_or_path or DEFAULT_WORLD
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        if not p.exists():
-            raise UserError(Problem(str(p), "", "no such world file"))
-        return p
-    cand = WORLDS_DIR / f"{name_or_path}.yaml"
-    if cand.exists():
-        return cand
-    raise UserError(Problem(name_or_path, "", "neither a file nor a shipped world"
-                            + closest(name_or_path, shipped_worlds())
-                            + f"; shipped: {', '.join(shipped_worlds())}"))
+    return resolve(name_or_path or DEFAULT_WORLD, WORLDS_DIR, "world")
 
 
 def make(name_or_path: str | None = None, seed: int = 0, robot=None, config=None):

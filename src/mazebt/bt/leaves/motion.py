@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from py_trees.common import Status
 
 from mazebt.bt import keys
@@ -231,9 +232,30 @@ class TurnAround(_MotionSkill):
         omega = max(-robot.limits.omega_max, min(robot.limits.omega_max, k * err))
         if abs(omega) < 0.3:  # keep a minimum rate so it ends in bounded time
             omega = math.copysign(0.3, err)
-        self.set("command", BaseReference(0.0, 0.0, omega))
+        # Turning the 0.2 x 0.4 m body needs its half-diagonal clear all round: edge away from
+        # walls closer than that (a repulsion from the laser points) while turning.
+        vx, vy = _away_from_walls(self.get("scan"), robot.footprint, motion.turn_around.clearance)
+        self.set("command", BaseReference(vx, vy, omega))
         self.feedback_message = f"{math.degrees(err):.0f} deg to go"
         return Status.RUNNING
+
+
+def _away_from_walls(scan, footprint, clearance: float, gain: float = 1.5) -> tuple[float, float]:
+    """A small velocity pushing the robot centre away from points nearer than the half-diagonal
+    plus ``clearance`` (sum of the shortfalls along each point's direction, times ``gain``)."""
+    if scan is None:
+        return 0.0, 0.0
+    pts = _points(scan)
+    need = math.hypot(footprint.length / 2, footprint.width / 2) + clearance
+    d = np.hypot(pts[:, 0], pts[:, 1])
+    close = (d < need) & (d > 1e-6)
+    if not close.any():
+        return 0.0, 0.0
+    w = (need - d[close]) / d[close]
+    vx, vy = -gain * float(np.mean(pts[close, 0] * w)), -gain * float(np.mean(pts[close, 1] * w))
+    speed = math.hypot(vx, vy)
+    cap = 0.15
+    return (vx * cap / speed, vy * cap / speed) if speed > cap else (vx, vy)
 
 
 @register
