@@ -96,7 +96,29 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig) -> tuple[float | None, floa
         sel = (np.abs(mm.hy - yw) <= 1.5 * cell) & (mm.hx >= x_lo) & (mm.hx <= x_hi)
         y = float(mm.hy[sel].mean()) if sel.any() else yw
         out.append(abs(y))
-    return out[0], out[1]
+    return _one_corridor(out[0], out[1], cfg)
+
+
+def _one_corridor(a1: float | None, a2: float | None,
+                  cfg: JunctionConfig) -> tuple[float | None, float | None]:
+    """Keep only walls that bound one corridor holding the robot (at most ``W_max`` wide:
+    ``max_corridor_m`` + 0.1 m, the slack of the wall search).
+
+    Walls farther apart (``a1 + a2 > W_max``) cannot both be the robot's corridor walls: they are
+    the far walls of a crossing area, or of a corridor the robot is crossing. Taken as corridor
+    walls, they moved the side boxes beyond those far walls and hid the openings beside the
+    robot. The nearer wall stays when the robot could be driving in a corridor along it
+    (``a <= W_max / 2``: a robot in a corridor keeps to its middle part); otherwise neither
+    stays, and the side boxes start from the robot's body.
+    """
+    w_max = cfg.max_corridor_m + 0.1
+    if a1 is None or a2 is None or a1 + a2 <= w_max:
+        return a1, a2
+    near_left = a1 <= a2
+    a = a1 if near_left else a2
+    if a > w_max / 2:
+        return None, None
+    return (a, None) if near_left else (None, a)
 
 
 def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfig) -> list[Run]:
@@ -171,36 +193,49 @@ def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
     """How far [m, from the robot] a band ``front_width_m`` wide runs free along +x from
     ``x_start``.
 
-    Only windows of rows whose centre lies in [y_lo, y_hi] count. Unknown cells block.
+    Args:
+        mm: the minimap.
+        x_start: where the band starts [m] (clipped to >= 0: the robot's own position).
+        y_lo, y_hi: the band's centre may lie anywhere in [y_lo, y_hi] (y_lo <= 0 <= y_hi).
+        cfg: junction settings.
+
+    Returns:
+        The largest free length over the allowed centres (unknown cells block).
     """
     g = mm.grid
     cell = mm.cell
+    w = int(math.ceil(cfg.front_width_m / cell - 1e-9))
+    ny = g.shape[1]
+    if w > ny:
+        return 0.0
+    # Window s covers columns s..s+w-1, its centre at y = (s + (w-1)/2 - j0) cell; only the
+    # columns of allowed windows are looked at.
+    half = (w - 1) / 2
+    s_lo = max(0, int(math.ceil(y_lo / cell - half + mm.j0 - 1e-9)))
+    s_hi = min(ny - w, int(math.floor(y_hi / cell - half + mm.j0 + 1e-9)))
+    if s_hi < s_lo:
+        return 0.0
+    cols = slice(s_lo, s_hi + w)
     i_s = mm.ix(max(x_start, 0.0))
-    blocked = g[i_s:] != FREE
+    blocked = g[i_s:, cols] != FREE
     nx = blocked.shape[0]
     # Per grid column j (fixed y): x of the first non-free cell from the start line [m].
-    first_i = np.where(blocked.any(axis=0), blocked.argmax(axis=0), nx)
+    any_b = blocked.any(axis=0)
+    first_i = np.where(any_b, blocked.argmax(axis=0), nx)
     first = (i_s - mm.i0 + first_i) * cell - cell / 2
-    edge = first_i >= nx
-    if edge.any():
+    if not any_b.all():
         # Free to the grid's edge: continue with the hits beyond it (the nearest in that
         # column's y band), or nothing at all (inf) -- so far end walls are not missed.
+        edge = ~any_b
         x_edge = (nx + i_s - mm.i0) * cell - cell / 2
         beyond = mm.hx >= x_edge - cell
-        jj = np.rint(mm.hy[beyond] / cell).astype(np.int64) + mm.j0
+        jj = np.rint(mm.hy[beyond] / cell).astype(np.int64) + (mm.j0 - s_lo)
         okj = (jj >= 0) & (jj < len(first))
         far = np.full(len(first), np.inf)
         np.minimum.at(far, jj[okj], mm.hx[beyond][okj])
         first = np.where(edge, far, first)
-    w = int(math.ceil(cfg.front_width_m / cell - 1e-9))
-    if w > len(first):
-        return 0.0
     win = np.lib.stride_tricks.sliding_window_view(first, w).min(axis=1)
-    centres = (np.arange(len(win)) + (w - 1) / 2 - mm.j0) * cell
-    allowed = (centres >= y_lo) & (centres <= y_hi)
-    if not allowed.any():
-        return 0.0
-    return float(win[allowed].max())
+    return float(win.max())
 
 
 def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
@@ -272,6 +307,9 @@ def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
         x_far = max(r.x_far for r in group)
         front = front_free(mm, x_near, y_lo, y_hi, cfg)
         openings = {r.side for r in group}
+        # FRONT: the band runs free, within front_lateral_m of the robot's line, front_min_m
+        # (two box depths) beyond the decision point's far edge x_far (the far side of the side
+        # openings).
         if front >= x_far + cfg.front_min_m:
             openings.add(Opening.FRONT)
         corners = []
