@@ -192,7 +192,8 @@ class Observed:
     Args:
         node: the node the observation went into.
         created: a new node was added (False: merged into a known one).
-        gate_m: the merge gate used [m].
+        gate_m: the merge gate used [m] (for a new node: the gate of the nearest known node,
+            or r_obs when there was none).
     """
 
     node: str
@@ -461,9 +462,11 @@ class JunctionGraph:
 
         mc = self.config.merge
         best: tuple[int, float, str, float] | None = None
+        nearest = (math.inf, self._obs_radius(d))  # (distance, gate) of the nearest node
         for n, nd in self.graph.nodes(data=True):
             gate = self._gate(d, nd)
             dist = math.hypot(px - nd["x"], py - nd["y"])
+            nearest = min(nearest, (dist, gate))
             if dist > gate:
                 continue
             mismatch = _mismatch(signature, nd["openings"], door_dir)
@@ -475,8 +478,7 @@ class JunctionGraph:
 
         if best is None:
             node = self._new_node(px, py, junction.kind, d)
-            created, gate = True, min(mc.radius_max_m,
-                                      math.hypot(self._obs_radius(d), self._drift(None)))
+            created, gate = True, nearest[1]
         else:
             node, created, gate = best[2], False, best[3]
             self._fuse(node, px, py, junction.kind, d)
