@@ -4,7 +4,8 @@ import math
 
 import pytest
 from test_vision_scenes import (
-    junction_truth, junction_world, open_end_world, room_world, sim_scan)
+    bar_end_world, junction_truth, junction_world, open_end_world, pillar_t_world, room_world,
+    sim_scan)
 
 from mazebt.vision import JunctionKind, Opening, perceive_detailed
 
@@ -118,3 +119,75 @@ def test_the_2015_maze_offset_and_its_left_turn():
     assert p.junction.kind is JunctionKind.JUNCTION and _openings(p) == {"left"}
     assert abs(p.junction.distance_m - 0.8) < 0.15
     assert abs(p.centre_error_m + 0.175) < 0.02
+
+
+# ---- FRONT only where the way ahead runs on past the decision point -------------------------
+
+def _maze_2015():
+    from mazebt.simulator import load_world, resolve_world
+
+    return load_world(resolve_world("maze_2015"))
+
+
+@pytest.mark.parametrize("x", [3.86, 3.6, 3.4])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_2015_maze_pillar_t_has_no_front(x, seed):
+    """Coming west out of the door's dead end into the column x 3..4: the pillar's east face
+    (x = 3) is the crossing's far wall, the ways on are left (south) and right (north). The
+    lanes beside the pillar used to pass for a way ahead and the robot drove into the pillar."""
+    p, _, _ = _perceive(_maze_2015(), (x, 2.51, math.pi), sigma=0.01, dropout=0.0, seed=seed)
+    assert p.junction.kind is JunctionKind.JUNCTION
+    assert _openings(p) == {"left", "right"}
+    assert p.junction.distance_m == 0.0
+
+
+@pytest.mark.parametrize("x,deg", [(2.2, 0), (2.5, 6), (2.9, -8), (1.6, 4)])
+@pytest.mark.parametrize("w", [0.75, 1.0])
+def test_a_pillar_beyond_a_t_is_no_way_ahead(x, deg, w):
+    """The same shape built in code: lanes beside a pillar ahead are no FRONT."""
+    world = pillar_t_world(w=w, wb=1.0, lane=1.0, J=J)
+    p, _, _ = _perceive(world, (x, 0.0, math.radians(deg)), seed=int(10 * x))
+    assert p.junction.kind is JunctionKind.JUNCTION
+    assert _openings(p) == {"left", "right"}
+
+
+@pytest.mark.parametrize("extra", [0.0, 0.1, 0.2])
+@pytest.mark.parametrize("x,y,deg,mirror", [(1.5, 0.0, 0, False), (2.3, -0.2, 7, False),
+                                            (2.5, 0.2, -6, True), (1.9, 0.25, 10, False)])
+def test_a_t_entered_along_its_bar_that_ends(extra, x, y, deg, mirror):
+    """Along a T's bar with the stem to one side: where the bar ends at (or up to one box depth
+    beyond) the stem's far wall, the only way on is the stem."""
+    world = bar_end_world(w=1.0, ws=0.8, J=J, extra=extra, mirror=mirror)
+    p, _, _ = _perceive(world, (x, y, math.radians(deg)), seed=3)
+    assert p.junction.kind is JunctionKind.JUNCTION
+    assert _openings(p) == {"right" if mirror else "left"}
+
+
+def test_a_bar_that_runs_on_is_a_way_ahead():
+    """Control for the test above: the same bar running on 0.8 m past the stem has a FRONT."""
+    world = bar_end_world(w=1.0, ws=0.8, J=J, extra=0.8)
+    p, _, _ = _perceive(world, (2.0, 0.0, 0.0), seed=3)
+    assert _openings(p) == {"left", "front"}
+
+
+@pytest.mark.parametrize("w,x,y,deg", [(1.5, 1.2, 0.5, -12), (1.5, 2.6, -0.5, 9),
+                                       (1.0, 2.5, 0.25, 0), (0.5, 1.7, 0.0, 13),
+                                       (1.25, 1.0, -0.35, -5)])
+def test_a_crossing_keeps_its_front(w, x, y, deg):
+    """Far off the corridor's centre and misaligned, a crossing's way ahead is still seen: the
+    lane limit must not cost a real FRONT."""
+    world = junction_world({"left", "right", "front"}, w=w, ws=1.0, J=J)
+    p, _, _ = _perceive(world, (x, y, math.radians(deg)), seed=int(10 * x))
+    assert p.junction.kind is JunctionKind.JUNCTION
+    assert _openings(p) == {"left", "right", "front"}
+
+
+@pytest.mark.parametrize("x,y,deg", [(7.0, 2.5, 0), (6.8, 2.0, -15), (7.5, 3.0, 10)])
+def test_the_2015_open_space_is_never_a_dead_end(x, y, deg):
+    """In the 2015 maze's open room, facing its free-standing wall (x = 8.25, y 1..4) from
+    0.75-1.45 m: the room reads as a junction with both sides open (the wall blocks the way
+    ahead and the free square open space needs) or as open space, never as a dead end."""
+    p, _, _ = _perceive(_maze_2015(), (x, y, math.radians(deg)), seed=4)
+    assert p.junction.kind in (JunctionKind.JUNCTION, JunctionKind.OPEN_SPACE)
+    if p.junction.kind is JunctionKind.JUNCTION:
+        assert _openings(p) == {"left", "right"}

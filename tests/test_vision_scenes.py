@@ -89,6 +89,37 @@ def step_world(w: float = 1.0, step: float = 0.35, J: float = 2.0, mirror: bool 
     return _world([(_mirror_pt(a, mirror), _mirror_pt(b, mirror)) for a, b in segs])
 
 
+def pillar_t_world(w: float = 1.0, wb: float = 1.0, lane: float = 1.0, J: float = 2.0) -> World:
+    """A T whose far wall is a pillar: the corridor along +x (width ``w``) meets a crossing
+    corridor (the bar, ``x in [J, J + wb]``, reaching ``lane`` beyond the corridor's walls on both
+    sides); the bar's far wall is a ``w`` x 1 m pillar ahead of the corridor, beside which two
+    lanes ``lane`` wide run on along +x for 2 m and end. From the corridor those lanes look like a
+    way ahead shifted sideways by ``(w + lane) / 2``; the way on is left or right (the 2015 maze's
+    pillar inside its ring)."""
+    h = w / 2
+    L = h + lane
+    x1 = J + wb            # the pillar's face (the bar's far side)
+    x2 = x1 + 2.0          # where the lanes beside the pillar end
+    segs = [((BACK, h), (J, h)), ((BACK, -h), (J, -h)), ((BACK, -h), (BACK, h)),
+            ((J, h), (J, L)), ((J, -h), (J, -L)), ((J, L), (x2, L)), ((J, -L), (x2, -L)),
+            ((x2, -L), (x2, L)),
+            ((x1, -h), (x1, h)), ((x1, h), (x1 + 1.0, h)), ((x1, -h), (x1 + 1.0, -h)),
+            ((x1 + 1.0, -h), (x1 + 1.0, h))]
+    return _world(segs)
+
+
+def bar_end_world(w: float = 1.0, ws: float = 0.8, J: float = 2.0, extra: float = 0.0,
+                  mirror: bool = False) -> World:
+    """Driving along a T's bar (width ``w``, along +x) whose stem leaves to the left at
+    ``[J, J + ws]``; the bar ends ``extra`` beyond the stem's far wall (0: flush with it)."""
+    h = w / 2
+    end = J + ws + extra
+    segs = [((BACK, h), (J, h)), ((J, h), (J, h + ARM)), ((J + ws, h), (J + ws, h + ARM)),
+            ((J + ws, h), (end, h)), ((BACK, -h), (end, -h)), ((end, -h), (end, h)),
+            ((BACK, -h), (BACK, h))]
+    return _world([(_mirror_pt(a, mirror), _mirror_pt(b, mirror)) for a, b in segs if a != b])
+
+
 def room_world(size: float = 4.0, door_w: float = 1.0) -> World:
     """A square room [0, size]^2 entered from a corridor along +x at y = size / 2."""
     s, h = size, door_w / 2
@@ -144,6 +175,12 @@ def test_mirror_flips_the_arms():
     ya = sorted(max(p[1] for p in wl.segment) for wl in a.walls)
     yb = sorted(-min(p[1] for p in wl.segment) for wl in b.walls)
     assert math.isclose(ya[-1], yb[-1])
+
+
+def test_pillar_and_bar_end_worlds_are_valid():
+    assert len(pillar_t_world().walls) == 12
+    xs = [p[0] for wl in bar_end_world(extra=0.2).walls for p in wl.segment]
+    assert math.isclose(max(xs), 2.0 + 0.8 + 0.2)
 
 
 def test_truth_of_a_t_junction_ahead():
