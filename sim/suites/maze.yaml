@@ -1,0 +1,16 @@
+# Maze solving (issue 5): the 2015 maze over 20 seeds, the hand-made mazes, and 100 generated
+# mazes (loops, one door, open spaces) with laser noise and odometry drift on; the three solvers.
+# About an hour on 2 cores: sim/suites/maze_quick.yaml is the short version.
+name: maze
+trees: [maze, wall_follower, tremaux]
+seeds: 1
+sim:
+  odometry: {distance_scale_error: 0.02, heading_drift_rad_per_m: 0.003}
+vary:
+  laser.noise_sigma: [0.01, 0.02]
+worlds:
+  - maze_simple
+  - maze_island
+  - maze_dynamic
+  - maze_door_shortcut
+  - generate: {kind: maze, count: 100, seed: 1}
