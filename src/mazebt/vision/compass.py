@@ -21,6 +21,7 @@ rotation that aligns the robot (omega = K_z e_z). The result is only meaningful 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -95,28 +96,24 @@ def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
     """
     if len(xt) < cfg.min_points:
         return None, frozenset({Quality.TOO_FEW_POINTS}), 0
-    h = cfg.trust_half_m
     w = math.radians(cfg.world_angle_deg)
-    k_fam = max(1, int(round(math.pi / w)))
     step = math.radians(cfg.angle_step_deg)
-    base = np.arange(-w / 2, w / 2 - 1e-12, step)                     # (A,)
-    alphas = (base[None, :] + w * np.arange(k_fam)[:, None]).ravel()   # (K*A,)
-    pmax = h * math.sqrt(2.0)
-    n_p = int(math.ceil(2 * pmax / cfg.p_step_m)) + 1
+    k_fam, base, cos_i, sin_i, offset, pmax, n_p = _hough_table(cfg)
     # p for every (voting point, angle); rows of the folded accumulator are the base angles.
     # Only every vote_stride-th point votes: the peak need only be coarse, the fit uses all.
     xv, yv = xt[::cfg.vote_stride], yt[::cfg.vote_stride]
     inv = 1.0 / cfg.p_step_m
-    p = np.outer(xv, np.cos(alphas) * inv) + np.outer(yv, np.sin(alphas) * inv)  # (N, K*A)
+    p = np.multiply.outer(xv, cos_i)
+    p += np.multiply.outer(yv, sin_i)          # (N, K*A): p_i(alpha) / p_step
     p += pmax * inv + 0.5
     np.clip(p, 0, n_p - 1, out=p)
     cell = p.astype(np.int64)
-    cell += (np.arange(len(alphas)) % len(base) * n_p)[None, :]
+    cell += offset
     # Each vote weighs r_i / 1 m: beams are spread evenly in angle, so a wall at range r gets
     # points ~1/r apart; the weight makes a cell's votes measure wall length, and a dense blob of
     # points just in front of the robot (which votes alike for every angle) cannot win.
-    wts = np.repeat(np.maximum(np.hypot(xv, yv), 0.05), len(alphas))
-    acc = np.bincount(cell.ravel(), weights=wts, minlength=len(base) * n_p)
+    wts = np.broadcast_to(np.maximum(np.hypot(xv, yv), 0.05)[:, None], cell.shape)
+    acc = np.bincount(cell.ravel(), weights=wts.ravel(), minlength=len(base) * n_p)
     best = int(acc.argmax())
     votes = int(acc[best])
     if votes * cfg.vote_stride < cfg.min_line_points:
@@ -126,17 +123,38 @@ def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
     e_z = float(fold(a_star, w))
     # The peak cell's own wall (the family that holds most points at p*), fit by total least
     # squares, turns the coarse angle into a good one cheaply.
-    sel = None
+    sel, n_sel = None, -1
     for k in range(k_fam):
         a = a_star + k * w
         m = np.abs(xt * math.cos(a) + yt * math.sin(a) - p_star) < 1.5 * cfg.inlier_m
-        if sel is None or m.sum() > sel.sum():
-            sel = m
+        n_m = int(np.count_nonzero(m))
+        if n_m > n_sel:
+            sel, n_sel = m, n_m
     first = fit_line(xt[sel], yt[sel])
     if first is not None and first.length >= cfg.min_line_length_m and \
             abs(float(fold(first.alpha - a_star, w))) <= step:
         e_z = float(fold(first.alpha, w))
     return e_z, frozenset(), votes
+
+
+@functools.lru_cache(maxsize=8)
+def _hough_table(cfg: CompassConfig):
+    """The Hough space's fixed parts, cached per configuration: folded base angles, the scaled
+    cosines and sines of every searched angle, each angle's accumulator-row offset."""
+    h = cfg.trust_half_m
+    w = math.radians(cfg.world_angle_deg)
+    k_fam = max(1, int(round(math.pi / w)))
+    step = math.radians(cfg.angle_step_deg)
+    base = np.arange(-w / 2, w / 2 - 1e-12, step)                     # (A,)
+    alphas = (base[None, :] + w * np.arange(k_fam)[:, None]).ravel()   # (K*A,)
+    pmax = h * math.sqrt(2.0)
+    n_p = int(math.ceil(2 * pmax / cfg.p_step_m)) + 1
+    inv = 1.0 / cfg.p_step_m
+    cos_i, sin_i = np.cos(alphas) * inv, np.sin(alphas) * inv
+    offset = (np.arange(len(alphas)) % len(base) * n_p)[None, :]
+    for a in (base, cos_i, sin_i, offset):
+        a.setflags(write=False)
+    return k_fam, base, cos_i, sin_i, offset, pmax, n_p
 
 
 def refine_angle(e1: float, f: dict[str, np.ndarray], votes: int,

@@ -25,7 +25,7 @@ import numpy as np
 from mazebt.vision.config import MinimapConfig
 from mazebt.vision.points import Beams
 
-UNKNOWN, FREE, OCCUPIED = 0, 1, 2
+UNKNOWN, FREE, OCCUPIED = 0, 1, 2   # build_minimap relies on FREE == 1 (a bool mask's 1)
 
 
 @dataclass(frozen=True)
@@ -84,6 +84,16 @@ def _cells(cell: float, behind: float, ahead: float, half: float):
     return i0, j0, nx, ny, rng, ang
 
 
+@functools.lru_cache(maxsize=8)
+def _beam_pos(cell: float, behind: float, ahead: float, half: float, a0: float, inc: float
+              ) -> np.ndarray:
+    """``(phi_cell - theta_0) / inc`` of every cell centre, cached per grid and scan geometry."""
+    ang = _cells(cell, behind, ahead, half)[5]
+    out = (ang - a0) / inc
+    out.setflags(write=False)
+    return out
+
+
 def build_minimap(beams: Beams, e_z: float, cfg: MinimapConfig) -> Minimap:
     """The world-aligned occupancy grid of one scan.
 
@@ -97,23 +107,28 @@ def build_minimap(beams: Beams, e_z: float, cfg: MinimapConfig) -> Minimap:
     """
     cell = cfg.cell_m
     i0, j0, nx, ny, rng, ang = _cells(cell, cfg.behind_m, cfg.ahead_m, cfg.half_width_m)
-    grid = np.zeros((nx, ny), dtype=np.uint8)
     n = len(beams.ranges)
-    if n >= 2:
+    if n < 2:
+        grid = np.zeros((nx, ny), dtype=np.uint8)
+    else:
         a0 = float(beams.angles[0])
         inc = float(beams.angles[1] - beams.angles[0])
-        # Beam through each cell centre: its robot-frame angle is the aligned angle + e_z.
-        k = np.rint((ang + e_z - a0) / inc).astype(np.int64)
+        # Beam through each cell centre: its robot-frame angle is the aligned angle + e_z,
+        # k = rint((phi_cell + e_z - theta_0) / inc); cells outside the fan take no beam.
+        pos = _beam_pos(cell, cfg.behind_m, cfg.ahead_m, cfg.half_width_m, a0, inc)
+        k = np.rint(pos + e_z / inc).astype(np.int64)
         inside = (k >= 0) & (k < n)
         # The farthest of the beam and its two neighbours (NaN ignored): a lone dropout or a
         # short neighbour at a grazing wall leaves no uncleared streak.
         rr = beams.ranges
-        r3 = np.fmax(np.fmax(rr, np.concatenate((rr[1:], [np.nan]))),
-                     np.concatenate(([np.nan], rr[:-1])))
-        r = r3[np.clip(k, 0, n - 1)]
-        with np.errstate(invalid="ignore"):
-            free = inside & (rng < r - cfg.free_margin_m)   # NaN (unreadable) compares False
-        grid[free] = FREE
+        r3 = rr.copy()
+        np.fmax(r3[1:], rr[:-1], out=r3[1:])
+        np.fmax(r3[:-1], rr[1:], out=r3[:-1])
+        r = r3.take(k, mode="clip")
+        r -= cfg.free_margin_m
+        free = rng < r                   # NaN (unreadable) compares False
+        free &= inside
+        grid = free.astype(np.uint8)     # FREE == 1, the rest UNKNOWN == 0
         grid[i0, j0] = FREE  # the robot stands there
     c, s = math.cos(-e_z), math.sin(-e_z)
     hx = c * beams.x - s * beams.y

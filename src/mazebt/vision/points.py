@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,17 @@ class Beams:
         return int(self.hit.sum())
 
 
+@functools.lru_cache(maxsize=8)
+def _geometry(angle_min: float, increment: float, n: int
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Beam angles and their cosines and sines, cached per scan geometry (it never changes)."""
+    angles = angle_min + increment * np.arange(n)
+    out = (angles, np.cos(angles), np.sin(angles))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 def beams_from_scan(scan: LaserScan, cfg: ScanConfig) -> Beams:
     """Split a scan into valid returns, dropouts and real "no return" beams.
 
@@ -48,23 +60,32 @@ def beams_from_scan(scan: LaserScan, cfg: ScanConfig) -> Beams:
     """
     raw = np.asarray(scan.ranges, dtype=float)
     n = len(raw)
-    angles = scan.angle_min + scan.angle_increment * np.arange(n)
-    with np.errstate(invalid="ignore"):
-        hit = np.isfinite(raw) & (raw >= scan.range_min) & (raw <= scan.range_max)
-        far = (raw > scan.range_max) | np.isposinf(raw)   # nothing within range in that direction
-    r = np.where(hit, raw, np.inf)
+    angles, cos_a, sin_a = _geometry(float(scan.angle_min), float(scan.angle_increment), n)
+    # Comparisons with NaN are False (numpy raises no warning for them).
+    hit = (raw >= scan.range_min) & (raw <= scan.range_max)     # NaN and inf fail one test
+    all_hit = bool(hit.all())
     k = cfg.dropout_neighbours
-    if k > 0 and n > 0 and not hit.all():
-        # Nearest valid range among the k neighbours on each side (min keeps freeing conservative).
-        pad = np.pad(r, k, constant_values=np.inf)
-        win = np.lib.stride_tricks.sliding_window_view(pad, 2 * k + 1)
-        near = win.min(axis=1)
-        dropout = ~hit & np.isfinite(near)
-        r = np.where(dropout, near, r)
-        unreadable = ~hit & ~dropout & ~far
+    if all_hit:
+        r = raw.copy()
     else:
-        unreadable = ~hit & ~far
-    r = np.where(unreadable, np.nan, r)
-    xs = raw[hit] * np.cos(angles[hit])
-    ys = raw[hit] * np.sin(angles[hit])
+        far = raw > scan.range_max                              # +inf included: no return
+        r = np.where(hit, raw, np.inf)
+        if k > 0 and n > 0:
+            # Nearest valid range among the k neighbours on each side (min keeps freeing
+            # conservative): a running minimum over shifted copies, no window view needed.
+            near = r.copy()
+            for d in range(1, min(k, n - 1) + 1):
+                np.minimum(near[d:], r[:-d], out=near[d:])
+                np.minimum(near[:-d], r[d:], out=near[:-d])
+            dropout = ~hit & np.isfinite(near)
+            r = np.where(dropout, near, r)
+            unreadable = ~hit & ~dropout & ~far
+        else:
+            unreadable = ~hit & ~far
+        r[unreadable] = np.nan
+    if all_hit:
+        xs, ys = raw * cos_a, raw * sin_a
+    else:
+        rh = raw[hit]
+        xs, ys = rh * cos_a[hit], rh * sin_a[hit]
     return Beams(angles, r, hit, xs, ys, float(scan.range_max))
