@@ -375,10 +375,6 @@ exit: [[0, 0], [1, 0], [1, 1], [0, 1]]
 """
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="bench labels a run's tree by its "
-                   "file stem (run_one: Path(spec.tree).stem), so two different tree files with "
-                   "the same name (the shipped corridor and variant/corridor.yaml) are tabulated "
-                   "and aggregated as one tree")
 def test_two_trees_with_the_same_file_name_are_not_merged(tmp_path):
     (tmp_path / "variant").mkdir()
     shipped = Path(bench.__file__).parent / "data" / "trees" / "corridor.yaml"

@@ -295,10 +295,6 @@ print(" ".join(sorted(m for m in set(sys.modules) - before if "." not in m)))
 """
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="model.py imports the localisation "
-                   "module (and with it filterpy and scipy.stats) inside the first update(), so "
-                   "the first control tick of every run stalls for about a second (0.86 s "
-                   "measured) and tick_ms_p99 of short runs is inflated")
 def test_the_first_update_imports_nothing_new():
     """Everything the loop needs is loaded when the world model is built, not in a tick."""
     done = subprocess.run([sys.executable, "-c", _FIRST_UPDATE], capture_output=True, text=True,

@@ -51,6 +51,7 @@ class RunSpec:
     tree: str
     seed: int
     sim: dict = field(default_factory=dict)
+    tree_label: str = ""  # how the tables name the tree (its file name, unless two share it)
 
 
 @dataclass
@@ -159,6 +160,9 @@ def load_suite(path: str | Path) -> Suite:
                            + (f" ({p.path})" if getattr(p, "path", "") else ""))
                 break
     c.raise_if_any()
+    stems = [Path(t).stem for t in trees]
+    labels = {t: (Path(t).stem if stems.count(Path(t).stem) == 1 else _relative(t, base))
+              for t in trees}
     runs = []
     for world, label in worlds:
         for tree in trees:
@@ -166,8 +170,16 @@ def load_suite(path: str | Path) -> Suite:
                 draw = random.Random(f"{label}:{seed}")
                 values = {k: lo + (hi - lo) * draw.random() for k, (lo, hi) in ranges.items()}
                 runs.append(RunSpec(len(runs), world, label, tree, seed,
-                                    _with_dotted(sim, values)))
+                                    _with_dotted(sim, values), labels[tree]))
     return Suite(str(top.get("name", path.stem)), runs, str(path))
+
+
+def _relative(tree: str, base: Path) -> str:
+    """A tree's path relative to the suite's folder when it lies below it, else as given."""
+    try:
+        return str(Path(tree).resolve().relative_to(base.resolve()))
+    except ValueError:
+        return str(tree)
 
 
 def _with_dotted(base: dict, values: dict[str, float]) -> dict:
@@ -198,7 +210,8 @@ def run_one(spec: RunSpec) -> dict:
         row = dict(result.summary)
     except Exception as exc:  # keep the suite going; the row says what went wrong
         row = {"outcome": "error", "success": False, "error": f"{type(exc).__name__}: {exc}"}
-    row.update(run=spec.index, world=spec.world_label, tree=Path(spec.tree).stem, seed=spec.seed,
+    row.update(run=spec.index, world=spec.world_label, tree=spec.tree_label or Path(spec.tree).stem,
+               seed=spec.seed,
                wall_s=round(time.perf_counter() - t0, 2))
     return row
 

@@ -29,6 +29,7 @@ from mazebt.validate import Checker
 from mazebt.robot.messages import Odometry
 from mazebt.vision.perception import Perception, Quality
 from mazebt.world_model.junction_graph import GraphConfig, JunctionGraph
+from mazebt.world_model.localisation import Localiser
 from mazebt.world_model.motion_model import wrap_angle
 
 WORLD_ANGLE = math.pi / 2
@@ -116,8 +117,6 @@ class WorldModel:
             c, s = math.cos(self.turn), math.sin(self.turn)
             self.pose = (c * odometry.x - s * odometry.y, s * odometry.x + c * odometry.y, a0)
             if self._use_localiser and self.localiser is None:
-                from mazebt.world_model.localisation import Localiser
-
                 self.localiser = Localiser(pose=self.pose)
         else:
             last = self._last
