@@ -69,15 +69,21 @@ class Analysis:
     end_width_m: float | None = None
 
 
-def corridor_walls(mm: Minimap, cfg: JunctionConfig) -> tuple[float | None, float | None]:
-    """Lateral distances (both >= 0) to the left and right corridor walls, or None."""
+def corridor_walls(mm: Minimap, cfg: JunctionConfig, occupied: np.ndarray | None = None
+                   ) -> tuple[float | None, float | None]:
+    """Lateral distances (both >= 0) to the left and right corridor walls, or None.
+
+    ``occupied``: the grid's occupied cells as booleans, when the caller has them already.
+    """
     g = mm.grid
     cell = mm.cell
     i_lo, i_hi = mm.ix(cfg.wall_window_m[0]), mm.ix(cfg.wall_window_m[1])
-    occ = g[i_lo:i_hi + 1] == OCCUPIED
-    counts = occ.sum(axis=0)                      # occupied cells per column j (fixed y)
+    occ = (occupied if occupied is not None else g == OCCUPIED)[i_lo:i_hi + 1]
+    counts = np.count_nonzero(occ, axis=0)        # occupied cells per column j (fixed y)
     need = max(2, int(math.ceil(cfg.wall_min_m / cell)))
     lim = int(math.ceil((cfg.max_corridor_m + 0.1) / cell))
+    x_lo, x_hi = cfg.wall_window_m
+    hy_w = None                                    # the hits' y inside the window, when needed
     out: list[float | None] = []
     for sign in (1, -1):
         js = mm.j0 + sign * np.arange(1, lim + 1)
@@ -92,9 +98,10 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig) -> tuple[float | None, floa
         cand = js[first:first + 3]
         j = int(cand[np.argmax(counts[cand])])
         yw = (j - mm.j0) * cell
-        x_lo, x_hi = cfg.wall_window_m
-        sel = (np.abs(mm.hy - yw) <= 1.5 * cell) & (mm.hx >= x_lo) & (mm.hx <= x_hi)
-        y = float(mm.hy[sel].mean()) if sel.any() else yw
+        if hy_w is None:
+            hy_w = mm.hy[(mm.hx >= x_lo) & (mm.hx <= x_hi)]
+        near = hy_w[np.abs(hy_w - yw) <= 1.5 * cell]
+        y = float(near.mean()) if len(near) else yw
         out.append(abs(y))
     return _one_corridor(out[0], out[1], cfg)
 
@@ -121,9 +128,19 @@ def _one_corridor(a1: float | None, a2: float | None,
     return (a, None) if near_left else (None, a)
 
 
-def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfig) -> list[Run]:
-    """Openings on one side where the box fits (see the module docstring)."""
+def _masks(mm: Minimap) -> tuple[np.ndarray, np.ndarray]:
+    """The grid's occupied and free cells as boolean arrays (computed once per analysis)."""
+    return mm.grid == OCCUPIED, mm.grid == FREE
+
+
+def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfig,
+              masks: tuple[np.ndarray, np.ndarray] | None = None) -> list[Run]:
+    """Openings on one side where the box fits (see the module docstring).
+
+    ``masks``: :func:`_masks` of the grid, when the caller has them already.
+    """
     g = mm.grid
+    occ_g, free_g = masks if masks is not None else _masks(mm)
     cell = mm.cell
     sign = 1 if side is Opening.LEFT else -1
     base = wall if wall is not None else cfg.box_along_m / 2 + cell  # no wall: from the body
@@ -137,19 +154,20 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
         return []
     jb = max(1, int(round((base + cell) / cell)))   # first row clear beyond the wall line
     if sign > 0:
-        box = g[:, mm.j0 + jm:mm.j0 + jd + 1]
-        between = g[:, mm.j0 + 1:mm.j0 + jm]
-        beyond = g[:, mm.j0 + jb:mm.j0 + jd + 1]
+        occ_box = occ_g[:, mm.j0 + jm:mm.j0 + jd + 1]
+        occ_between = occ_g[:, mm.j0 + 1:mm.j0 + jm]
+        free_beyond = free_g[:, mm.j0 + jb:mm.j0 + jd + 1]
     else:
-        box = g[:, mm.j0 - jd:mm.j0 - jm + 1]
-        between = g[:, mm.j0 - jm + 1:mm.j0]
-        beyond = g[:, mm.j0 - jd:mm.j0 - jb + 1]
+        occ_box = occ_g[:, mm.j0 - jd:mm.j0 - jm + 1]
+        occ_between = occ_g[:, mm.j0 - jm + 1:mm.j0]
+        free_beyond = free_g[:, mm.j0 - jd:mm.j0 - jb + 1]
     # A column may hold the box when nothing in it (or between the robot and it) is occupied;
     # it is seen open when a beam went through the wall line there (a free cell beyond it). Far
     # or shadowed parts of an opening are unknown rather than free, so a run of possible columns
     # counts once enough of it is seen open.
-    possible = ~(box == OCCUPIED).any(axis=1) & ~(between == OCCUPIED).any(axis=1)
-    seen = possible & (beyond == FREE).any(axis=1)
+    between_any = occ_between.any(axis=1)
+    possible = ~(occ_box.any(axis=1) | between_any)
+    seen = possible & free_beyond.any(axis=1)
     need = int(math.ceil(cfg.box_along_m / cell - 1e-9))
     need_seen = max(1, int(math.ceil(cfg.seen_min_m / cell - 1e-9)))
     seen_sum = np.concatenate(([0], np.cumsum(seen)))
@@ -158,10 +176,9 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
     # several of its rows). A wall that only steps out fills one or two rows of the box, along x:
     # that is a widening whose shadow behind the step merely looked open. (Seen from afar, a far
     # wall shows only a little of its length too: such an opening is reported once nearer.)
-    occ_box = box == OCCUPIED
     # "Back at the wall line": up to the box's first row (a far wall whose corridor continues
     # shifted out by up to mouth_offset_m starts there).
-    back = (between == OCCUPIED).any(axis=1) | occ_box[:, 0 if sign > 0 else -1]
+    back = between_any | occ_box[:, 0 if sign > 0 else -1]
     nx = g.shape[0]
     close_rows = max(1, int(math.ceil(cfg.close_across_m / cell - 1e-9)))
     runs = []
@@ -189,7 +206,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
-               cfg: JunctionConfig) -> float:
+               cfg: JunctionConfig, masks: tuple[np.ndarray, np.ndarray] | None = None) -> float:
     """How far [m, from the robot] a band ``front_width_m`` wide runs free along +x from
     ``x_start``.
 
@@ -198,6 +215,7 @@ def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
         x_start: where the band starts [m] (clipped to >= 0: the robot's own position).
         y_lo, y_hi: the band's centre may lie anywhere in [y_lo, y_hi] (y_lo <= 0 <= y_hi).
         cfg: junction settings.
+        masks: :func:`_masks` of the grid, when the caller has them already.
 
     Returns:
         The largest free length over the allowed centres (unknown cells block).
@@ -205,7 +223,7 @@ def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
     g = mm.grid
     cell = mm.cell
     w = int(math.ceil(cfg.front_width_m / cell - 1e-9))
-    ny = g.shape[1]
+    nx_all, ny = g.shape
     if w > ny:
         return 0.0
     # Window s covers columns s..s+w-1, its centre at y = (s + (w-1)/2 - j0) cell; only the
@@ -215,27 +233,35 @@ def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,
     s_hi = min(ny - w, int(math.floor(y_hi / cell - half + mm.j0 + 1e-9)))
     if s_hi < s_lo:
         return 0.0
-    cols = slice(s_lo, s_hi + w)
+    n_cols = s_hi + w - s_lo
+    free_g = (masks if masks is not None else _masks(mm))[1]
     i_s = mm.ix(max(x_start, 0.0))
-    blocked = g[i_s:, cols] != FREE
+    blocked = ~free_g[i_s:, s_lo:s_lo + n_cols]
     nx = blocked.shape[0]
     # Per grid column j (fixed y): x of the first non-free cell from the start line [m].
-    any_b = blocked.any(axis=0)
-    first_i = np.where(any_b, blocked.argmax(axis=0), nx)
+    first_i = blocked.argmax(axis=0)
+    edge = ~blocked[first_i, np.arange(n_cols)]     # argmax found nothing: free to the edge
     first = (i_s - mm.i0 + first_i) * cell - cell / 2
-    if not any_b.all():
+    if edge.any():
         # Free to the grid's edge: continue with the hits beyond it (the nearest in that
         # column's y band), or nothing at all (inf) -- so far end walls are not missed.
-        edge = ~any_b
-        x_edge = (nx + i_s - mm.i0) * cell - cell / 2
+        x_edge = (nx_all - mm.i0) * cell - cell / 2
         beyond = mm.hx >= x_edge - cell
         jj = np.rint(mm.hy[beyond] / cell).astype(np.int64) + (mm.j0 - s_lo)
-        okj = (jj >= 0) & (jj < len(first))
-        far = np.full(len(first), np.inf)
+        okj = (jj >= 0) & (jj < n_cols)
+        far = np.full(n_cols, np.inf)
         np.minimum.at(far, jj[okj], mm.hx[beyond][okj])
         first = np.where(edge, far, first)
-    win = np.lib.stride_tricks.sliding_window_view(first, w).min(axis=1)
+    # The band's free length is its most blocked column: a running minimum over w columns.
+    win = first[:n_cols - w + 1].copy()
+    for d in range(1, w):
+        np.minimum(win, first[d:d + len(win)], out=win)
     return float(win.max())
+
+
+# Cell code for open_space's summed-area table, indexed by the cell state (UNKNOWN, FREE, OCCUPIED).
+_OPEN_LUT32 = np.array([0, 1, 1 << 16], dtype=np.int32)
+_OPEN_LUT64 = _OPEN_LUT32.astype(np.int64)
 
 
 def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
@@ -247,20 +273,26 @@ def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
     nx, ny = g.shape
     if s > nx or s > ny:
         return None
-    # One summed-area table counts both: free cells weigh 1, occupied ones 2**16.
-    big = 1 << 16
-    code = (g == FREE).astype(np.int64) + (g == OCCUPIED).astype(np.int64) * big
-    t = np.zeros((nx + 1, ny + 1), dtype=np.int64)
-    t[1:, 1:] = code.cumsum(0).cumsum(1)
-    box = t[s:, s:] - t[:-s, s:] - t[s:, :-s] + t[:-s, :-s]   # (nx-s+1, ny-s+1)
-    ok = (box < big) & (box >= cfg.open_space_free_fraction * s * s)
     # Squares starting from just behind the robot to reach ahead, spanning the robot's line or
-    # coming within half the box of it (beside the robot).
+    # coming within half the box of it (beside the robot): only the part of the grid they cover
+    # is summed.
     i_lo = mm.ix(-cfg.box_depth_m)
-    i_hi = min(mm.ix(cfg.reach_m), ok.shape[0] - 1)
+    i_hi = min(mm.ix(cfg.reach_m), nx - s)
     side = int(round(cfg.box_along_m / 2 / cell))
-    j_lo, j_hi = max(mm.j0 - s + 1 - side, 0), min(mm.j0 + side, ok.shape[1] - 1)
-    sub = ok[i_lo:i_hi + 1, j_lo:j_hi + 1]
+    j_lo, j_hi = max(mm.j0 - s + 1 - side, 0), min(mm.j0 + side, ny - s)
+    if i_hi < i_lo or j_hi < j_lo:
+        return None
+    # One summed-area table counts both: free cells weigh 1, occupied ones 2**16 (int32 holds
+    # any sum: 2**16 times the grid's cell count stays below 2**31 for grids up to 32 768 cells;
+    # larger grids use int64).
+    big = 1 << 16
+    lut = _OPEN_LUT32 if nx * ny < (1 << 15) else _OPEN_LUT64
+    code = lut[g[i_lo:i_hi + s, j_lo:j_hi + s]]
+    t = np.zeros((code.shape[0] + 1, code.shape[1] + 1), dtype=code.dtype)
+    np.cumsum(code, axis=0, out=t[1:, 1:])
+    np.cumsum(t[1:, 1:], axis=1, out=t[1:, 1:])
+    box = t[s:, s:] - t[:-s, s:] - t[s:, :-s] + t[:-s, :-s]   # (i_hi-i_lo+1, j_hi-j_lo+1)
+    sub = (box < big) & (box >= cfg.open_space_free_fraction * s * s)
     rows = np.flatnonzero(sub.any(axis=1))
     if len(rows) == 0:
         return None
@@ -278,8 +310,10 @@ def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
         The :class:`Analysis` with its :class:`Junction` (kind, openings relative to the robot's
         heading, distance_m, corner dimensions).
     """
-    a1, a2 = corridor_walls(mm, cfg)
-    runs = side_runs(mm, a1, Opening.LEFT, cfg) + side_runs(mm, a2, Opening.RIGHT, cfg)
+    masks = _masks(mm)
+    a1, a2 = corridor_walls(mm, cfg, masks[0])
+    runs = (side_runs(mm, a1, Opening.LEFT, cfg, masks)
+            + side_runs(mm, a2, Opening.RIGHT, cfg, masks))
     # Beside (the robot's centre not yet past the far edge) or ahead within reach.
     # (An opening's near edge is seen late behind the corner: allow half a box of slack.)
     runs = [r for r in runs if r.x_far >= 0.0 and r.x_near <= cfg.reach_m + cfg.box_along_m / 2]
@@ -289,7 +323,7 @@ def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
     lat = cfg.max_corridor_m / 2
     y_hi = min((a1 if a1 is not None else lat) + cfg.mouth_offset_m, cfg.front_lateral_m)
     y_lo = max(-(a2 if a2 is not None else lat) - cfg.mouth_offset_m, -cfg.front_lateral_m)
-    front0 = front_free(mm, 0.0, y_lo, y_hi, cfg)
+    front0 = front_free(mm, 0.0, y_lo, y_hi, cfg, masks)
     runs = [r for r in runs if r.x_near < front0]
     d_open = open_space(mm, cfg)
 
@@ -305,7 +339,7 @@ def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
     if group:
         x_near = min(r.x_near for r in group)
         x_far = max(r.x_far for r in group)
-        front = front_free(mm, x_near, y_lo, y_hi, cfg)
+        front = front_free(mm, x_near, y_lo, y_hi, cfg, masks)
         openings = {r.side for r in group}
         # FRONT: the band runs free, within front_lateral_m of the robot's line, front_min_m
         # (two box depths) beyond the decision point's far edge x_far (the far side of the side

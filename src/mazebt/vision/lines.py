@@ -124,38 +124,50 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     Returns:
         The :func:`fit_groups` arrays, empty when nothing qualifies.
     """
-    # One sort key per point: line label first, position along the line second (|t| < 100 m).
-    keys, xs, ys = [], [], []
-    next_label = 0
-    for a in angles:
-        c, s = math.cos(a), math.sin(a)
-        p = x * c + y * s
-        lo = float(p.min())
-        hist = np.bincount(((p - lo) * (1.0 / p_step) + 0.5).astype(np.int64))
-        padded = np.concatenate(([0], hist, [0]))
-        pk = np.flatnonzero((hist >= padded[:-2]) & (hist > padded[2:]) & (hist >= min_points))
-        if len(pk) == 0:
-            continue
-        centres = lo + pk * p_step
-        if len(pk) > 1:
-            # Nearest peak of every point: between the two centres around it.
-            idx = np.clip(np.searchsorted(centres, p), 1, len(centres) - 1)
-            idx -= np.abs(p - centres[idx - 1]) < np.abs(p - centres[idx])
-        else:
-            idx = np.zeros(len(p), dtype=np.int64)
-        ok = np.abs(p - centres[idx]) < inlier
-        keys.append((idx[ok] + next_label) * 200.0 + (y[ok] * c - x[ok] * s))
-        xs.append(x[ok])
-        ys.append(y[ok])
-        next_label += len(pk)
     empty = {k: np.zeros(0) for k in ("alpha", "p", "n", "rms", "sigma_alpha", "sigma_p",
                                       "t_min", "t_max")}
-    if not keys:
+    n_a, n_pts = len(angles), len(x)
+    if n_a == 0 or n_pts == 0:
         return empty
-    key = np.concatenate(keys)
+    # All angles at once: row k holds p_i = x_i cos a_k + y_i sin a_k (and t_i along the line).
+    cs, sn = np.cos(angles), np.sin(angles)
+    P = np.multiply.outer(cs, x)
+    P += np.multiply.outer(sn, y)                                     # (A, N)
+    lo = P.min(axis=1)
+    bins = ((P - lo[:, None]) * (1.0 / p_step) + 0.5).astype(np.int64)
+    # One histogram for every angle: block k spans [k nb, (k+1) nb) with an empty bin at each
+    # end, so a peak never spans two angles (as if each histogram were padded with zeros).
+    nb = int(bins.max()) + 3
+    bins += (np.arange(n_a) * nb + 1)[:, None]
+    hist = np.bincount(bins.ravel(), minlength=n_a * nb)
+    pk = np.flatnonzero((hist[1:-1] >= hist[:-2]) & (hist[1:-1] > hist[2:])
+                        & (hist[1:-1] >= min_points)) + 1
+    if len(pk) == 0:
+        return empty
+    ak = pk // nb                                                     # each peak's angle
+    centres = lo[ak] + (pk % nb - 1) * p_step
+    # Nearest peak of every point among its own angle's peaks: the midpoints between
+    # consecutive peaks (blocks kept apart by a shift of span per angle) split the points.
+    span = 2.0 * (float(np.abs(P).max()) + 1.0)
+    shifted = centres + ak * span
+    pflat = P.ravel()
+    if len(pk) > 1:
+        q = pflat + np.repeat(np.arange(n_a) * span, n_pts)
+        idx = np.searchsorted(0.5 * (shifted[1:] + shifted[:-1]), q, side="right")
+    else:
+        idx = np.zeros(len(pflat), dtype=np.int64)
+    own = np.repeat(np.arange(n_a), n_pts) == ak[idx]
+    sel = np.flatnonzero(own & (np.abs(pflat - centres[idx]) < inlier))
+    if len(sel) == 0:
+        return empty
+    pt = sel % n_pts
+    T = np.multiply.outer(-sn, x)
+    T += np.multiply.outer(cs, y)                                     # t_i = y c - x s
+    # One sort key per point: line label first, position along the line second (|t| < 100 m).
+    key = idx[sel] * 200.0 + T.ravel()[sel]
     order = np.argsort(key)
     key = key[order]
-    xx, yy = np.concatenate(xs)[order], np.concatenate(ys)[order]
+    xx, yy = x[pt[order]], y[pt[order]]
     lab = np.floor((key + 100.0) / 200.0)
     brk = np.diff(lab) != 0
     if gap is not None:
