@@ -285,3 +285,15 @@ def test_solvers_compared_on_random_grid_mazes_with_loops():
             total[name] += w.walked_m
     assert total["explorer"] < total["tremaux"]
     assert total["explorer"] < total["right_hand"]
+
+
+def test_a_door_beats_an_unexplored_way_only_when_that_is_far_dearer():
+    """Unexplored ways 30 m away against a door candidate right here: with door_cost_m 20 the
+    door is cheaper; with 40 the far way is."""
+    g, t = t_junction(east=ST.DOOR, west=ST.DEAD_END)
+    s = g.follow(t, S)[0]
+    far = g.add_node(0, -32, openings={N: ST.UNEXPLORED, S: ST.UNEXPLORED})
+    g.openings(s)[S] = OpeningRecord()
+    g.traverse(s, S, far, 30.0)
+    assert decide("explorer", g, t, N, door_cost_m=20.0).direction is E
+    assert decide("explorer", g, t, N, door_cost_m=40.0).direction is S

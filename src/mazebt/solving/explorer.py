@@ -8,8 +8,10 @@ possible door. At a node reached with heading h, with route cost = corridor leng
 
 1. At the exit: nothing to decide.
 2. If the exit is visible through any known opening, take the cheapest route to it.
-3. Otherwise take the cheapest route to an unexplored opening (the nearest frontier).
-4. Otherwise (every cheaper option spent) the cheapest route to a door candidate.
+3. Otherwise take the cheapest route to an unexplored opening (the nearest frontier) or to a door
+   candidate, a door costing ``door_cost_m`` extra (its stop-request-wait and the chance that it
+   is only a dead end): a door is tried only when no unexplored way is cheaper.
+4. Otherwise (no unexplored way reachable) the cheapest route to a door candidate.
 5. Otherwise: no way out.
 
 Blocked corridors and openings are not passable, so marking one blocked and deciding again
@@ -26,12 +28,11 @@ from mazebt.world_model.junction_graph import Direction, JunctionGraph, OpeningS
 
 NAME = "explorer"
 
-#: What the explorer looks for, best first, and how it explains it.
-_GOALS = (
-    (OpeningState.EXIT, "exit visible"),
-    (OpeningState.UNEXPLORED, "nearest unexplored opening"),
-    (OpeningState.DOOR, "cheaper options spent: door candidate"),
-)
+_WHY = {
+    OpeningState.EXIT: "exit visible",
+    OpeningState.UNEXPLORED: "nearest unexplored opening",
+    OpeningState.DOOR: "door candidate (no cheaper way left)",
+}
 
 
 @dataclass(frozen=True)
@@ -41,10 +42,12 @@ class Options:
     Args:
         turn_90_m: cost of a quarter turn as equivalent driving distance [m].
         turn_180_m: cost of turning round [m].
+        door_cost_m: extra cost of trying a door candidate instead of an unexplored opening [m].
     """
 
     turn_90_m: float
     turn_180_m: float
+    door_cost_m: float
 
 
 def decide(graph: JunctionGraph, node: str, heading: Direction | float | None,
@@ -65,13 +68,15 @@ def decide(graph: JunctionGraph, node: str, heading: Direction | float | None,
         options = solver_options(NAME)
     if at_exit(graph, node):
         return Decision.at_exit()
-    found = graph.route_first(node, heading, [[state] for state, _ in _GOALS],
-                              options.turn_90_m, options.turn_180_m)
-    if found is not None:
-        goal, route = found
-        tn, td = route.target
-        reason = (f"{node}: {_GOALS[goal][1]} at {tn} {td.value}, cost {route.cost:.1f} m, "
-                  f"leave {route.first.value}")
-        return Decision.take(route.first, heading if heading is not None else route.first,
-                             reason, route.nodes)
-    return Decision.no_way_out(f"{node}: no exit seen, nothing unexplored, no door left")
+    goals = [{OpeningState.EXIT: 0.0},
+             {OpeningState.UNEXPLORED: 0.0, OpeningState.DOOR: options.door_cost_m},
+             {OpeningState.DOOR: 0.0}]
+    found = graph.route_first(node, heading, goals, options.turn_90_m, options.turn_180_m)
+    if found is None:
+        return Decision.no_way_out(f"{node}: no exit seen, nothing unexplored, no door left")
+    _, route = found
+    tn, td = route.target
+    reason = (f"{node}: {_WHY[graph.opening(tn, td).state]} at {tn} {td.value}, "
+              f"cost {route.cost:.1f} m, leave {route.first.value}")
+    return Decision.take(route.first, heading if heading is not None else route.first,
+                         reason, route.nodes)

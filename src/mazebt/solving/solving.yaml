@@ -16,3 +16,4 @@ explorer:                   # the time-minimising default
   # again, which at the cruise speed of ~0.4 m/s is worth about half a metre of driving.
   turn_90_m: 0.5            # cost of a quarter turn as equivalent driving distance [m]
   turn_180_m: 0.9           # cost of turning round [m]
+  door_cost_m: 20.0         # a door candidate competes with unexplored ways at this extra cost [m]

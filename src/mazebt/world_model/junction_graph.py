@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import networkx as nx
 
@@ -640,35 +640,40 @@ class JunctionGraph:
         self,
         node: str,
         heading: Direction | float | None,
-        goals: Sequence[Iterable[OpeningState]],
+        goals: Sequence[Iterable[OpeningState] | Mapping[OpeningState, float]],
         turn_90_m: float = 0.0,
         turn_180_m: float = 0.0,
     ) -> tuple[int, Route] | None:
-        """The cheapest route to the first goal (a set of opening states) that is reachable.
+        """The cheapest route to the first goal that is reachable.
 
-        Goals are searched in order; each search stops at its cheapest target.
+        A goal is a set of opening states, or a mapping from opening state to an extra cost [m]
+        added when the route ends at an opening in that state (so a door candidate can compete
+        with unexplored openings at a price). Goals are searched in order; each search stops at
+        its cheapest target (route cost plus extra); the route's cost includes the extra.
 
         Args:
             node, heading, turn_90_m, turn_180_m: as for :meth:`route`.
-            goals: opening-state sets, most wanted first.
+            goals: goals, most wanted first.
 
         Returns:
             (index of the goal reached, route), or None when no goal is reachable.
         """
-        goal_sets = [set(g) for g in goals]
+        goal_sets = [dict(g) if isinstance(g, Mapping) else dict.fromkeys(g, 0.0)
+                     for g in goals]
         turn = {0: 0.0, 1: turn_90_m, -1: turn_90_m, 2: turn_180_m}
         present = {r.state for n in self.graph.nodes for r in self.openings(n).values()}
         for i, wanted in enumerate(goal_sets):
-            if wanted & present:
+            if set(wanted) & present:
                 found = self._search(node, heading, wanted, turn)
                 if found is not None:
                     return i, found
         return None
 
     def _search(self, node: str, heading: Direction | float | None,
-                wanted: set[OpeningState], turn: dict[int, float]) -> Route | None:
-        """Dijkstra over robot states ("at", node, heading) and ("out", node, port), stopping at
-        the first target popped (the cheapest; equal costs go first-come, first-served)."""
+                wanted: dict[OpeningState, float], turn: dict[int, float]) -> Route | None:
+        """Dijkstra over robot states ("at", node, heading), ("out", node, port) and
+        ("goal", node, port) (an out state in a wanted opening state plus its extra cost),
+        stopping at the first goal popped (the cheapest; equal costs first-come, first-served)."""
         starts = list(Direction) if heading is None else [as_direction(heading)]
         heap: list = []
         best: dict = {}
@@ -686,14 +691,15 @@ class JunctionGraph:
                 continue
             done.add(st)
             kind, n, dd = st
+            if kind == "goal":
+                return self._route_to(st, cost, prev, node)
             if kind == "out":
-                if self.openings(n)[dd].state in wanted:
-                    return self._route_to(st, cost, prev, node)
-                if not self.passable(n, dd):
-                    continue
-                other, port = self.follow(n, dd)
-                nexts = [(("at", other, port.opposite),
-                          self.edge(self.openings(n)[dd].edge)["length"])]
+                state = self.openings(n)[dd].state
+                nexts = [(("goal", n, dd), wanted[state])] if state in wanted else []
+                if self.passable(n, dd):
+                    other, port = self.follow(n, dd)
+                    nexts.append((("at", other, port.opposite),
+                                  self.edge(self.openings(n)[dd].edge)["length"]))
             else:
                 # right, front, left, back: the tie-break never depends on storage order
                 recs = self.openings(n)
