@@ -79,7 +79,7 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig, occupied: np.ndarray | None
     cell = mm.cell
     i_lo, i_hi = mm.ix(cfg.wall_window_m[0]), mm.ix(cfg.wall_window_m[1])
     occ = (occupied if occupied is not None else g == OCCUPIED)[i_lo:i_hi + 1]
-    counts = np.count_nonzero(occ, axis=0)        # occupied cells per column j (fixed y)
+    counts = occ.sum(axis=0, dtype=np.int32)      # occupied cells per column j (fixed y)
     need = max(2, int(math.ceil(cfg.wall_min_m / cell)))
     lim = int(math.ceil((cfg.max_corridor_m + 0.1) / cell))
     x_lo, x_hi = cfg.wall_window_m
@@ -287,11 +287,14 @@ def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
     # larger grids use int64).
     big = 1 << 16
     lut = _OPEN_LUT32 if nx * ny < (1 << 15) else _OPEN_LUT64
-    code = lut[g[i_lo:i_hi + s, j_lo:j_hi + s]]
-    t = np.zeros((code.shape[0] + 1, code.shape[1] + 1), dtype=code.dtype)
-    np.cumsum(code, axis=0, out=t[1:, 1:])
-    np.cumsum(t[1:, 1:], axis=1, out=t[1:, 1:])
-    box = t[s:, s:] - t[:-s, s:] - t[s:, :-s] + t[:-s, :-s]   # (i_hi-i_lo+1, j_hi-j_lo+1)
+    code = np.take(lut, g[i_lo:i_hi + s, j_lo:j_hi + s])
+    # Window sums separably: along x over the code, then along y over the (smaller) result.
+    t = np.zeros((code.shape[0] + 1, code.shape[1]), dtype=code.dtype)
+    np.cumsum(code, axis=0, out=t[1:])
+    rows_s = t[s:] - t[:-s]                                      # sums over s cells along x
+    u = np.zeros((rows_s.shape[0], rows_s.shape[1] + 1), dtype=code.dtype)
+    np.cumsum(rows_s, axis=1, out=u[:, 1:])
+    box = u[:, s:] - u[:, :-s]                                   # (i_hi-i_lo+1, j_hi-j_lo+1)
     sub = (box < big) & (box >= cfg.open_space_free_fraction * s * s)
     rows = np.flatnonzero(sub.any(axis=1))
     if len(rows) == 0:
