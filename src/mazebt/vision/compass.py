@@ -105,10 +105,17 @@ def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
     inv = 1.0 / cfg.p_step_m
     p = np.multiply.outer(xv, cos_i)
     p += np.multiply.outer(yv, sin_i)          # (N, K*A): p_i(alpha) / p_step
-    p += pmax * inv + 0.5
-    np.clip(p, 0, n_p - 1, out=p)
+    h = cfg.trust_half_m
+    if len(xv) and max(float(np.abs(xv).max()), float(np.abs(yv).max())) > h:
+        # Points outside the trust area (|p| may exceed pmax): keep every vote in its row.
+        p += pmax * inv + 0.5
+        np.clip(p, 0, n_p - 1, out=p)
+        p += offset
+    else:
+        # Inside it |p| <= sqrt(2) h = pmax, so the p cell lies in [0, n_p - 1] unclipped; the
+        # row offset (a whole number) joins the shift before the truncation.
+        p += offset + (pmax * inv + 0.5)
     cell = p.astype(np.int64)
-    cell += offset
     # Each vote weighs r_i / 1 m: beams are spread evenly in angle, so a wall at range r gets
     # points ~1/r apart; the weight makes a cell's votes measure wall length, and a dense blob of
     # points just in front of the robot (which votes alike for every angle) cannot win.

@@ -42,18 +42,20 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
     """:func:`perceive` plus its intermediate minimap and junction analysis (for plots)."""
     cfg = config or load_vision_config()
     beams = beams_from_scan(scan, cfg.scan)
-    min_range = float(np.hypot(beams.x, beams.y).min()) if beams.count else math.inf
+    count = beams.count
+    # A valid return's range is its point's distance from the laser.
+    min_range = float(beams.ranges[beams.hit].min()) if count else math.inf
     flags: set[Quality] = set()
     if is_exit(beams, cfg.exit):
-        if beams.count == 0:
+        if count == 0:
             flags.add(Quality.NO_VALID_BEAMS)
         flags.add(Quality.NO_CORRIDOR)
         return Perception(scan.stamp, None, None, Junction(JunctionKind.EXIT), False, (),
                           frozenset(flags), min_range), None, None
-    if beams.count < cfg.scan.min_points:
+    if count < cfg.scan.min_points:
         # Blinded or broken laser: no decision point can be trusted; report a dead end so that
         # nothing drives ahead on it, and say why.
-        flags.add(Quality.NO_VALID_BEAMS if beams.count == 0 else Quality.TOO_FEW_POINTS)
+        flags.add(Quality.NO_VALID_BEAMS if count == 0 else Quality.TOO_FEW_POINTS)
         flags |= {Quality.NO_STRONG_LINE, Quality.NO_CORRIDOR}
         return Perception(scan.stamp, None, None, Junction(JunctionKind.DEAD_END), False, (),
                           frozenset(flags), min_range), None, None
