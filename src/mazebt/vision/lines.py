@@ -146,18 +146,18 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
         return empty
     ak = pk // nb                                                     # each peak's angle
     centres = lo[ak] + (pk % nb - 1) * p_step
-    # Nearest peak of every point among its own angle's peaks: the midpoints between
-    # consecutive peaks (blocks kept apart by a shift of span per angle) split the points.
-    span = 2.0 * (float(np.abs(P).max()) + 1.0)
+    # Nearest peak of every point among its own angle's peaks: row k is shifted by k * span
+    # (more than any row's extent), so the midpoints between consecutive shifted peaks split
+    # each row's points among that row's peaks only, and no other row's peak is near.
+    span = float((lo + (nb - 2) * p_step).max() - lo.min()) + 1.0
     shifted = centres + ak * span
-    pflat = P.ravel()
+    q = P + (np.arange(n_a) * span)[:, None]
+    q = q.ravel()
     if len(pk) > 1:
-        q = pflat + np.repeat(np.arange(n_a) * span, n_pts)
         idx = np.searchsorted(0.5 * (shifted[1:] + shifted[:-1]), q, side="right")
     else:
-        idx = np.zeros(len(pflat), dtype=np.int64)
-    own = np.repeat(np.arange(n_a), n_pts) == ak[idx]
-    sel = np.flatnonzero(own & (np.abs(pflat - centres[idx]) < inlier))
+        idx = np.zeros(len(q), dtype=np.int64)
+    sel = np.flatnonzero(np.abs(q - shifted[idx]) < inlier)
     if len(sel) == 0:
         return empty
     pt = sel % n_pts
