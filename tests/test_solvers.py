@@ -295,5 +295,20 @@ def test_a_door_beats_an_unexplored_way_only_when_that_is_far_dearer():
     far = g.add_node(0, -32, openings={N: ST.UNEXPLORED, S: ST.UNEXPLORED})
     g.openings(s)[S] = OpeningRecord()
     g.traverse(s, S, far, 30.0)
-    assert decide("explorer", g, t, N, door_cost_m=20.0).direction is E
-    assert decide("explorer", g, t, N, door_cost_m=40.0).direction is S
+    assert decide("explorer", g, t, N, door_cost_m=20.0, outward_bias=0.0).direction is E
+    assert decide("explorer", g, t, N, door_cost_m=40.0, outward_bias=0.0).direction is S
+
+
+def test_the_outward_bias_prefers_ways_farther_from_the_start():
+    """At the start s (facing north), frontiers 3 m west and 4 m east, both a quarter turn
+    away: nearest first without the bias; with bias 2 the one 1 m farther from the start is
+    worth 2 m of route, so the east one wins (the exit lies on the maze's boundary)."""
+    g = JunctionGraph()
+    s0 = g.add_node(0, 0, JunctionKind.CORRIDOR, openings=[E, W])
+    a = g.add_node(-3, 0, openings=[E, W])
+    b = g.add_node(4, 0, openings=[W, E])
+    for far, d in ((a, W), (b, E)):
+        g.traverse(s0, d, far, abs(g.position(far)[0]))
+        g.traverse(far, d.opposite, s0, abs(g.position(far)[0]))
+    assert decide("explorer", g, s0, N, outward_bias=0.0).route == (s0, a)
+    assert decide("explorer", g, s0, N, outward_bias=2.0).route == (s0, b)

@@ -21,6 +21,7 @@ the next node with what it has seen by then.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from mazebt.solving.base import Decision, at_exit
@@ -43,11 +44,13 @@ class Options:
         turn_90_m: cost of a quarter turn as equivalent driving distance [m].
         turn_180_m: cost of turning round [m].
         door_cost_m: extra cost of trying a door candidate instead of an unexplored opening [m].
+        outward_bias: metres of route cost one metre farther from the start is worth.
     """
 
     turn_90_m: float
     turn_180_m: float
     door_cost_m: float
+    outward_bias: float
 
 
 def decide(graph: JunctionGraph, node: str, heading: Direction | float | None,
@@ -71,7 +74,8 @@ def decide(graph: JunctionGraph, node: str, heading: Direction | float | None,
     goals = [{OpeningState.EXIT: 0.0},
              {OpeningState.UNEXPLORED: 0.0, OpeningState.DOOR: options.door_cost_m},
              {OpeningState.DOOR: 0.0}]
-    found = graph.route_first(node, heading, goals, options.turn_90_m, options.turn_180_m)
+    found = graph.route_first(node, heading, goals, options.turn_90_m, options.turn_180_m,
+                              _outward_extra(graph, options.outward_bias))
     if found is None:
         return Decision.no_way_out(f"{node}: no exit seen, nothing unexplored, no door left")
     _, route = found
@@ -80,3 +84,15 @@ def decide(graph: JunctionGraph, node: str, heading: Direction | float | None,
               f"cost {route.cost:.1f} m, leave {route.first.value}")
     return Decision.take(route.first, heading if heading is not None else route.first,
                          reason, route.nodes)
+
+
+def _outward_extra(graph: JunctionGraph, bias: float) -> dict[str, float]:
+    """Per-node extra cost ``bias * (D - |p_n - p_start|)``, D the largest such distance: targets
+    farther from the start are cheaper (the exit lies on the maze's boundary), and every extra
+    stays >= 0 so the search can stop at the first goal it pops."""
+    if bias <= 0 or graph.start is None:
+        return {}
+    sx, sy = graph.position(graph.start)
+    far = {n: math.hypot(x - sx, y - sy) for n in graph.nodes for x, y in [graph.position(n)]}
+    top = max(far.values())
+    return {n: bias * (top - d) for n, d in far.items()}

@@ -17,3 +17,4 @@ explorer:                   # the time-minimising default
   turn_90_m: 0.5            # cost of a quarter turn as equivalent driving distance [m]
   turn_180_m: 0.9           # cost of turning round [m]
   door_cost_m: 20.0         # a door candidate competes with unexplored ways at this extra cost [m]
+  outward_bias: 1.0         # metres of route one metre farther from the start is worth

@@ -643,6 +643,7 @@ class JunctionGraph:
         goals: Sequence[Iterable[OpeningState] | Mapping[OpeningState, float]],
         turn_90_m: float = 0.0,
         turn_180_m: float = 0.0,
+        node_extra: Mapping[str, float] | None = None,
     ) -> tuple[int, Route] | None:
         """The cheapest route to the first goal that is reachable.
 
@@ -654,6 +655,7 @@ class JunctionGraph:
         Args:
             node, heading, turn_90_m, turn_180_m: as for :meth:`route`.
             goals: goals, most wanted first.
+            node_extra: a further extra cost (>= 0) [m] for a target at a given node.
 
         Returns:
             (index of the goal reached, route), or None when no goal is reachable.
@@ -664,13 +666,14 @@ class JunctionGraph:
         present = {r.state for n in self.graph.nodes for r in self.openings(n).values()}
         for i, wanted in enumerate(goal_sets):
             if set(wanted) & present:
-                found = self._search(node, heading, wanted, turn)
+                found = self._search(node, heading, wanted, turn, node_extra or {})
                 if found is not None:
                     return i, found
         return None
 
     def _search(self, node: str, heading: Direction | float | None,
-                wanted: dict[OpeningState, float], turn: dict[int, float]) -> Route | None:
+                wanted: dict[OpeningState, float], turn: dict[int, float],
+                node_extra: Mapping[str, float]) -> Route | None:
         """Dijkstra over robot states ("at", node, heading), ("out", node, port) and
         ("goal", node, port) (an out state in a wanted opening state plus its extra cost),
         stopping at the first goal popped (the cheapest; equal costs first-come, first-served)."""
@@ -695,7 +698,8 @@ class JunctionGraph:
                 return self._route_to(st, cost, prev, node)
             if kind == "out":
                 state = self.openings(n)[dd].state
-                nexts = [(("goal", n, dd), wanted[state])] if state in wanted else []
+                nexts = [(("goal", n, dd), wanted[state] + node_extra.get(n, 0.0))] \
+                    if state in wanted else []
                 if self.passable(n, dd):
                     other, port = self.follow(n, dd)
                     nexts.append((("at", other, port.opposite),
