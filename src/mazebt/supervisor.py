@@ -99,7 +99,6 @@ class Supervisor:
         self.motion_config = motion_config or load_motion_config()
         self.world_model = world_model
         self.snapshot = snapshot
-        self.tree = py_trees.trees.BehaviourTree(root)
         if not any(getattr(n, "TYPE", None) == "safety_guard" for n in root.iterate()):
             raise ValueError("the tree has no 'safety_guard' leaf, so nothing keeps the robot off "
                              "the walls; put one in a parallel beside the task (see trees/corridor.yaml)")
@@ -133,7 +132,10 @@ class Supervisor:
         if self.world_model is not None and perception is not None:
             self.world_model.update(perception, odom)
         t3 = time.perf_counter()
-        self.tree.tick()
+        # The root's own tick generator: py_trees' BehaviourTree would also walk the whole tree
+        # for visitors every tick, and this loop has none.
+        for _ in self.root.tick():
+            pass
         t4 = time.perf_counter()
         cmd = bb.command_safe
         self.robot.send_base_reference(cmd)

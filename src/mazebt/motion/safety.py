@@ -37,11 +37,13 @@ class PointMemory:
     Args:
         seconds: how long a point is remembered [s].
         stride: keep every stride-th point of a scan (the walls are sampled densely anyway).
+        radius: only points this close to the robot are kept [m].
     """
 
-    def __init__(self, seconds: float = 2.0, stride: int = 4):
+    def __init__(self, seconds: float = 2.0, stride: int = 4, radius: float = 1.2):
         self.seconds = seconds
         self.stride = stride
+        self.radius = radius  # farther points cannot reach the footprint within ``seconds``
         self._scans: list[tuple[float, np.ndarray]] = []
 
     def update(self, stamp: float, points: np.ndarray, pose, fov: tuple[float, float] = (-2.0, 2.0)
@@ -52,6 +54,7 @@ class PointMemory:
         x, y, a = pose
         c, s = math.cos(a), math.sin(a)
         pts = points[:: self.stride]
+        pts = pts[np.einsum("ij,ij->i", pts, pts) < self.radius * self.radius]
         world = np.column_stack((x + c * pts[:, 0] - s * pts[:, 1],
                                  y + s * pts[:, 0] + c * pts[:, 1]))
         self._scans = [(t, p) for t, p in self._scans if stamp - t <= self.seconds]
