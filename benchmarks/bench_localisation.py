@@ -11,9 +11,13 @@ Run::
     /tmp/v/bin/python benchmarks/bench_localisation.py      # 2 % and 5 % drift, seeds 1-3, 108 m
     /tmp/v/bin/python benchmarks/bench_localisation.py --laps 1 --drift 0.05 --seeds 4
     /tmp/v/bin/python benchmarks/bench_localisation.py --extractor standin
+    /tmp/v/bin/python benchmarks/bench_localisation.py --baseline HEAD~1   # before / after
 
 Prints position error p95/max [m] and heading error p95/max [deg] for the estimate and for
-dead reckoning, per drift setting.
+dead reckoning, per drift setting, and the CPU time of ``Localiser.step`` per tick (median, p99;
+``time.process_time``). Each run is recorded first (simulation and extraction), then replayed into
+the localiser(s): the controller steers on ground truth, so a baseline replayed on the same stream
+sees exactly the same run.
 """
 
 from __future__ import annotations
@@ -166,31 +170,52 @@ def extractor(which: str = "auto"):
     return standin_extract, "stand-in split-and-merge (benchmark only)"
 
 
-# ---- one run ---------------------------------------------------------------------------------
-def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto") -> dict:
-    """Drive ``laps`` rounds of the ring with distance drift ``drift`` and a heading drift."""
+# ---- one run: record the sensor stream, then replay it into a localiser -----------------------
+def record(drift: float, laps: float, seed: int, speed: float, which: str = "auto") -> dict:
+    """Drive ``laps`` rounds of the ring with distance drift ``drift`` and a heading drift.
+
+    The controller steers on ground truth, so the stream (odometry, landmarks, true pose per
+    tick) does not depend on the localiser: every localiser replayed on it sees the same run.
+    """
     robot = load_robot_config()
     config = load_sim_config(overrides={"odometry": {
         "distance_scale_error": drift, "heading_scale_error": drift / 2,
         "heading_drift_rad_per_m": 0.01, "noise_sigma": 0.002}})
     sim = Simulator(parse_world(ring_world()), robot, config, seed=seed)
     start = sim.pose
-    loc = Localiser()
     extract, ext_name = extractor(which)
-    period = robot.period
     perimeter = 2 * (11.0 + 7.0)
-    pos_e, head_e, pos_o, head_o, nees = [], [], [], [], []
-    paths: list[tuple[float, ...]] = []
+    ticks: list[tuple] = []
     t0 = time.perf_counter()
-    t_loc = 0.0
-    ticks = 0
     while sim.distance < laps * perimeter and sim.outcome is None:
         scan, odom = sim.scan(), sim.odometry()
-        landmarks = extract(scan)
-        t1 = time.perf_counter()
+        ticks.append((odom, extract(scan), relative(start, sim.pose)))
+        sim.command(control(sim.pose, speed))
+        sim.run_for(robot.period)
+    return {"drift": drift, "seed": seed, "distance_m": sim.distance, "outcome": sim.outcome,
+            "extractor": ext_name, "ticks": ticks,
+            "ms_per_tick_sim": 1000 * (time.perf_counter() - t0) / max(len(ticks), 1),
+            "truth_walls": [relative_segment(start, w.segment) for w in sim.world.walls]}
+
+
+def replay(stream: dict, make_localiser) -> dict:
+    """Run a localiser on a recorded stream; errors against ground truth, CPU time per step.
+
+    Args:
+        stream: from :func:`record`.
+        make_localiser: zero-argument factory of the localiser to test.
+
+    Returns:
+        Error percentiles, CPU time of ``step`` per tick (median, p99, mean) and the map.
+    """
+    loc = make_localiser()
+    pos_e, head_e, pos_o, head_o, nees, cpu = [], [], [], [], [], []
+    paths: list[tuple[float, ...]] = []
+    clock = time.process_time
+    for odom, landmarks, truth in stream["ticks"]:
+        t1 = clock()
         est = loc.step(odom, landmarks)
-        t_loc += time.perf_counter() - t1
-        truth = relative(start, sim.pose)
+        cpu.append(clock() - t1)
         e = np.array([est.pose[0] - truth[0], est.pose[1] - truth[1],
                       wrap_angle(est.pose[2] - truth[2])])
         paths.append((*truth[:2], *est.pose[:2], odom.x, odom.y))
@@ -199,20 +224,55 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
         pos_o.append(math.hypot(odom.x - truth[0], odom.y - truth[1]))
         head_o.append(abs(math.degrees(wrap_angle(odom.a - truth[2]))))
         nees.append(float(e @ np.linalg.solve(est.covariance, e)))
-        sim.command(control(sim.pose, speed))
-        sim.run_for(period)
-        ticks += 1
-    wall = time.perf_counter() - t0
     p = lambda v, q: float(np.percentile(v, q))  # noqa: E731
-    return {"drift": drift, "distance_m": sim.distance, "outcome": sim.outcome, "ticks": ticks,
-            "walls": len(loc.wall_map), "extractor": ext_name,
+    ms = 1000 * np.array(cpu)
+    return {"drift": stream["drift"], "distance_m": stream["distance_m"],
+            "outcome": stream["outcome"], "ticks": len(stream["ticks"]),
+            "walls": len(loc.wall_map), "extractor": stream["extractor"],
             "pos_p95": p(pos_e, 95), "pos_max": max(pos_e), "head_p95": p(head_e, 95),
             "head_max": max(head_e), "odo_pos_p95": p(pos_o, 95), "odo_pos_max": max(pos_o),
             "odo_head_p95": p(head_o, 95), "odo_head_max": max(head_o),
-            "nees_mean": float(np.mean(nees)), "ms_per_tick": 1000 * wall / max(ticks, 1),
-            "loc_ms_per_tick": 1000 * t_loc / max(ticks, 1),
+            "nees_mean": float(np.mean(nees)), "ms_per_tick": stream["ms_per_tick_sim"],
+            "loc_ms_median": float(np.median(ms)), "loc_ms_p99": p(ms, 99),
+            "loc_ms_mean": float(ms.mean()),
+            "landmarks_per_tick": float(np.mean([len(t[1]) for t in stream["ticks"]])),
             "paths": np.array(paths), "map": loc.wall_map.segments(),
-            "truth_walls": [relative_segment(start, w.segment) for w in sim.world.walls]}
+            "truth_walls": stream["truth_walls"]}
+
+
+def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto") -> dict:
+    """Record one run and replay it into the current :class:`Localiser`."""
+    return replay(record(drift, laps, seed, speed, which), Localiser)
+
+
+def baseline_localiser(rev: str):
+    """The ``Localiser`` class as it was at git revision ``rev`` (with that revision's wall map),
+    loaded from ``git show`` into private modules, for before/after comparisons in one process."""
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+
+    def load(name: str, path: str):
+        src = subprocess.run(["git", "-C", str(root), "show", f"{rev}:{path}"], check=True,
+                             capture_output=True, text=True).stdout
+        spec = importlib.util.spec_from_loader(name, loader=None)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod   # dataclasses look their module up there
+        exec(compile(src, f"{rev}:{path}", "exec"), mod.__dict__)
+        return mod
+
+    wm = load("_baseline_wall_map", "src/mazebt/world_model/wall_map.py")
+    key = "mazebt.world_model.wall_map"
+    saved = sys.modules[key]
+    sys.modules[key] = wm   # the old localiser's "from ...wall_map import" sees the old map
+    try:
+        lm = load("_baseline_localisation", "src/mazebt/world_model/localisation.py")
+    finally:
+        sys.modules[key] = saved
+    return lm.Localiser
 
 
 def relative_segment(start, seg) -> tuple:
@@ -272,33 +332,52 @@ def main() -> None:
     ap.add_argument("--plot", metavar="PNG", help="draw the first run's map and paths here")
     ap.add_argument("--extractor", choices=["auto", "vision", "standin"], default="auto",
                     help="landmarks from mazebt.vision (auto: when available) or the stand-in")
+    ap.add_argument("--baseline", metavar="REV",
+                    help="also replay each run into the Localiser of git revision REV (before/after"
+                         " side by side: accuracy and CPU time per step on the same streams)")
     args = ap.parse_args()
     print(f"# bench_localisation  {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}  {machine()}")
+    old = baseline_localiser(args.baseline) if args.baseline else None
     rows = []
     for d in args.drift:
         for seed in args.seeds:
-            r = run(d, args.laps, seed, args.speed, args.extractor)
-            rows.append((d, seed, r))
+            stream = record(d, args.laps, seed, args.speed, args.extractor)
+            r = replay(stream, Localiser)
+            b = replay(stream, old) if old else None
+            rows.append((d, seed, r, b))
             if args.plot and len(rows) == 1:
                 plot(r, args.plot)
             print(f"drift {100 * d:.0f} % + 0.01 rad/m, seed {seed}: {r['distance_m']:.1f} m, "
                   f"{r['ticks']} ticks, outcome {r['outcome']}, {r['walls']} walls mapped, "
-                  f"extractor: {r['extractor']}")
-            print(f"  estimate : position p95 {r['pos_p95']:.3f} m  max {r['pos_max']:.3f} m | "
-                  f"heading p95 {r['head_p95']:.2f} deg  max {r['head_max']:.2f} deg | "
-                  f"mean NEES {r['nees_mean']:.0f}")
+                  f"{r['landmarks_per_tick']:.1f} landmarks per tick, extractor: {r['extractor']}")
+            for tag, x in (("estimate", r), (f"baseline {args.baseline}", b)):
+                if x is None:
+                    continue
+                print(f"  {tag} : position p95 {x['pos_p95']:.3f} m  max {x['pos_max']:.3f} m | "
+                      f"heading p95 {x['head_p95']:.2f} deg  max {x['head_max']:.2f} deg | "
+                      f"mean NEES {x['nees_mean']:.0f} | step CPU median {x['loc_ms_median']:.3f}"
+                      f" ms, p99 {x['loc_ms_p99']:.3f} ms, mean {x['loc_ms_mean']:.3f} ms")
             print(f"  odometry : position p95 {r['odo_pos_p95']:.3f} m  max {r['odo_pos_max']:.3f} m"
                   f" | heading p95 {r['odo_head_p95']:.2f} deg  max {r['odo_head_max']:.2f} deg")
-            print(f"  cost     : localiser {r['loc_ms_per_tick']:.2f} ms per tick; "
-                  f"{r['ms_per_tick']:.2f} ms with simulation and extraction")
+            print(f"  cost     : {r['ms_per_tick']:.2f} ms per tick for simulation and extraction")
     print("\n| drift | seed | estimate position p95 / max [m] | estimate heading p95 / max [deg] "
           "| dead reckoning position p95 / max [m] | dead reckoning heading p95 / max [deg] "
           "| walls |\n|---|---|---|---|---|---|---|")
-    for d, seed, r in rows:
+    for d, seed, r, _ in rows:
         print(f"| {100 * d:.0f} % | {seed} | {r['pos_p95']:.3f} / {r['pos_max']:.3f} | "
               f"{r['head_p95']:.2f} / {r['head_max']:.2f} | {r['odo_pos_p95']:.2f} / "
               f"{r['odo_pos_max']:.2f} | {r['odo_head_p95']:.1f} / {r['odo_head_max']:.1f} | "
               f"{r['walls']} |")
+    if old:
+        print(f"\nbefore ({args.baseline}) / after (working tree), same streams:\n\n"
+              "| drift | seed | position p95 [m] | heading p95 [deg] | walls "
+              "| step CPU median [ms] | step CPU p99 [ms] |\n|---|---|---|---|---|---|---|")
+        for d, seed, r, b in rows:
+            print(f"| {100 * d:.0f} % | {seed} | {b['pos_p95']:.3f} / {r['pos_p95']:.3f} | "
+                  f"{b['head_p95']:.2f} / {r['head_p95']:.2f} | {b['walls']} / {r['walls']} | "
+                  f"{b['loc_ms_median']:.3f} / {r['loc_ms_median']:.3f} | "
+                  f"{b['loc_ms_p99']:.3f} / {r['loc_ms_p99']:.3f} |")
+
 
 if __name__ == "__main__":
     main()
