@@ -209,3 +209,48 @@ def test_safety_guard_never_lets_one_point_go_deeper():
     b.put(scan=scan_from_points(fn), command=BaseReference(0.0, 0.0, 1.2))
     tick(SafetyGuard(memory_s=0.0))
     assert abs(b.command_safe.omega) < 0.2
+
+
+def test_approach_wall_creeps_up_and_stops_at_the_distance():
+    from mazebt.bt.leaves.motion import ApproachWall
+
+    b = Board()
+    leaf = ApproachWall(distance=0.35, speed=0.25)
+    b.put(scan=scan_corridor(1.0, front=1.0))
+    assert tick(leaf) == Status.RUNNING
+    assert 0.0 < b.command.vx <= 0.25
+    b.put(scan=scan_corridor(1.0, front=0.1 + 0.34))  # front face 0.34 m from the wall
+    assert tick(leaf) == Status.SUCCESS
+    assert b.command == STOP
+
+
+def test_approach_wall_preempted_leaves_a_stop():
+    from mazebt.bt.leaves.motion import ApproachWall
+
+    b = Board()
+    leaf = ApproachWall()
+    b.put(scan=scan_corridor(1.0, front=2.0))
+    tick(leaf)
+    assert b.command.vx > 0
+    leaf.stop(Status.INVALID)
+    assert b.command == STOP
+
+
+def test_turn_around_fails_without_odometry_and_stops_when_preempted():
+    b = Board()
+    b.put(odometry=None)
+    assert tick(TurnAround()) == Status.FAILURE
+    b.put(odometry=Odometry(0.0, 0.0, 0.0, 0.0))
+    leaf = TurnAround()
+    assert tick(leaf) == Status.RUNNING
+    assert b.command.omega != 0.0
+    leaf.stop(Status.INVALID)
+    assert b.command == STOP
+
+
+def test_turn_around_edges_away_from_a_close_wall():
+    """0.2 m from a wall on the left the body cannot turn: the command also moves it right."""
+    b = Board()
+    b.put(scan=scan_corridor(1.0, offset=0.3))  # left wall 0.2 m from the centre
+    tick(TurnAround())
+    assert b.command.vy < 0.0
