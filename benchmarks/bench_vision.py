@@ -9,6 +9,11 @@ team's robot saw a side path), a staggered crossing (right arm shifted along x),
 -15..+15 degrees, off-centre positions, range noise sigma 0.01 to 0.03 m, 0 to 5 % dropouts.
 
 Run:  /tmp/v/bin/python benchmarks/bench_vision.py [--n 150] [--seed 1] [--failures]
+      /tmp/v/bin/python benchmarks/bench_vision.py --against REV [--n 60] [--reps 1]
+
+``--against REV`` times ``perceive`` of the vision package at git revision REV and of the working
+tree side by side on the same scans (interleaved scan by scan, so both see the same machine load)
+and prints both p50/p99 and how many records differ.
 
 Prints a confusion matrix (kind), the situation accuracy (kind and openings), compass error
 percentiles, landmark errors for both extractors and the time per scan for all vision steps.
@@ -361,12 +366,74 @@ def machine() -> str:
             f"Python {platform.python_version()}, numpy {np.__version__}")
 
 
+def _vision_at(rev: str):
+    """The vision package as it was at git revision ``rev``, imported under another name."""
+    import importlib
+    import io
+    import re
+    import tarfile
+    import tempfile
+
+    tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "src/mazebt/vision"],
+                         capture_output=True, check=True).stdout
+    tmp = Path(tempfile.mkdtemp(prefix="vision_at_"))
+    with tarfile.open(fileobj=io.BytesIO(tar)) as tf:
+        tf.extractall(tmp, filter="data")
+    pkg = tmp / "vision_before"
+    (tmp / "src" / "mazebt" / "vision").rename(pkg)
+    for f in pkg.glob("*.py"):
+        f.write_text(re.sub(r"\bmazebt\.vision\b", "vision_before", f.read_text()))
+    sys.path.insert(0, str(tmp))
+    return importlib.import_module("vision_before")
+
+
+def compare(rev: str, n: int, seed: int, reps: int) -> str:
+    """CPU time per scan of ``perceive`` at ``rev`` and now, interleaved on the same scans."""
+    before = _vision_at(rev)
+    cfg_b, cfg_a = before.load_vision_config(), load_vision_config()
+    rng = np.random.default_rng(seed + 1000)
+    tb, ta, differ = [], [], 0
+    for i, c in enumerate(build_cases(n, seed)):
+        try:
+            world = replace(c.world, start=c.pose)
+            parse_world(world.to_dict())
+        except UserError:
+            continue
+        scan = Simulator(world, config=_sim_config(rng), seed=seed * 7919 + i).scan()
+        pb, pa = before.perceive(scan, cfg_b), perceive(scan, cfg_a)   # warm caches
+        differ += (pb.junction.kind.value, sorted(o.value for o in pb.junction.openings)) != \
+            (pa.junction.kind.value, sorted(o.value for o in pa.junction.openings))
+        bb = ba = math.inf
+        for _ in range(reps):
+            c0 = time.process_time()
+            before.perceive(scan, cfg_b)
+            bb = min(bb, time.process_time() - c0)
+            c0 = time.process_time()
+            perceive(scan, cfg_a)
+            ba = min(ba, time.process_time() - c0)
+        tb.append(bb)
+        ta.append(ba)
+    tb, ta = np.array(tb) * 1e3, np.array(ta) * 1e3
+    load = Path("/proc/loadavg").read_text().split()[0]
+    return (f"{len(ta)} scans, CPU time per perceive, best of {reps}, load {load}\n"
+            f"{rev}: p50 {_pct(tb, 50):.3f} ms, p99 {_pct(tb, 99):.3f} ms, max {tb.max():.3f} ms\n"
+            f"now: p50 {_pct(ta, 50):.3f} ms, p99 {_pct(ta, 99):.3f} ms, max {ta.max():.3f} ms\n"
+            f"junction kind or openings differ on {differ} scans")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=60, help="cases per family")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--failures", action="store_true", help="list the misclassified cases")
+    ap.add_argument("--against", metavar="REV", default=None,
+                    help="time perceive at git revision REV and now side by side, then stop")
+    ap.add_argument("--reps", type=int, default=1, help="with --against: best of this many runs")
     args = ap.parse_args()
+    if args.against:
+        print(f"machine: {machine()}")
+        print(compare(args.against, args.n, args.seed, args.reps))
+        return 0
     r = run(args.n, args.seed)
     print(f"machine: {machine()}")
     print(report(r))
