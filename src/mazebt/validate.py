@@ -37,7 +37,7 @@ class Checker:
     ) -> dict | None:
         """A mapping with the given keys; unknown keys are problems unless ``allow_extra``."""
         if not isinstance(value, dict):
-            self.fail(path, f"expected a mapping, got {_kind(value)}")
+            self.fail(path, f"expected a mapping, got {describe(value)}")
             return None
         required, optional = list(required), list(optional)
         for key in required:
@@ -60,7 +60,7 @@ class Checker:
     ) -> float | None:
         """A finite real number, optionally bounded."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(path, f"expected a number, got {_kind(value)}")
+            self.fail(path, f"expected a number, got {describe(value)}")
             return None
         x = float(value)
         if not math.isfinite(x):
@@ -79,7 +79,7 @@ class Checker:
 
     def integer(self, path: KeyPath, value: Any, minimum: int | None = None) -> int | None:
         if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(path, f"expected a whole number, got {_kind(value)}")
+            self.fail(path, f"expected a whole number, got {describe(value)}")
             return None
         if minimum is not None and value < minimum:
             self.fail(path, f"must be at least {minimum}, got {value}")
@@ -88,13 +88,13 @@ class Checker:
 
     def string(self, path: KeyPath, value: Any) -> str | None:
         if not isinstance(value, str) or not value:
-            self.fail(path, f"expected a non-empty string, got {_kind(value)}")
+            self.fail(path, f"expected a non-empty string, got {describe(value)}")
             return None
         return value
 
     def sequence(self, path: KeyPath, value: Any, length: int | None = None) -> list | None:
         if not isinstance(value, list):
-            self.fail(path, f"expected a list, got {_kind(value)}")
+            self.fail(path, f"expected a list, got {describe(value)}")
             return None
         if length is not None and len(value) != length:
             self.fail(path, f"expected {length} items, got {len(value)}")
@@ -110,7 +110,8 @@ class Checker:
         return None if x is None or y is None else (x, y)
 
 
-def _kind(value: Any) -> str:
+def describe(value: Any) -> str:
+    """How a user's value reads in an error message: ``a string ('x')``, ``a list``..."""
     if value is None:
         return "nothing (null)"
     if isinstance(value, bool):
@@ -119,7 +120,7 @@ def _kind(value: Any) -> str:
         return f"a string ({value!r})"
     if isinstance(value, (int, float)):
         return f"a number ({value})"
-    if isinstance(value, list):
+    if isinstance(value, (list, tuple)):
         return "a list"
     if isinstance(value, dict):
         return "a mapping"

@@ -30,6 +30,7 @@ from typing import Any, ClassVar
 import py_trees
 
 from mazebt.errors import closest
+from mazebt.validate import describe
 
 
 class _Required:
@@ -155,7 +156,7 @@ class Param:
             if ok:
                 break
         else:
-            raise TypeError(f"expected {type_name(self.type)}, got {_describe(value)}")
+            raise TypeError(f"expected {type_name(self.type)}, got {describe(value)}")
         if self.choices:
             # For a list parameter the choices constrain each item ("kinds: [dead_end, exit]").
             items = converted if isinstance(converted, list) else [converted]
@@ -220,22 +221,6 @@ def param_problems(
         except (TypeError, ValueError) as exc:
             problems.append((p.name, f"parameter '{p.name}': {exc}"))
     return problems
-
-
-def _describe(value: Any) -> str:
-    if value is None:
-        return "nothing (null)"
-    if isinstance(value, bool):
-        return f"a boolean ({value})"
-    if isinstance(value, str):
-        return f"a string ({value!r})"
-    if isinstance(value, (int, float)):
-        return f"a number ({value})"
-    if isinstance(value, (list, tuple)):
-        return "a list"
-    if isinstance(value, dict):
-        return "a mapping"
-    return type(value).__name__
 
 
 class Leaf(py_trees.behaviour.Behaviour):

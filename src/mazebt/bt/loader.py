@@ -25,7 +25,7 @@ import yaml
 from mazebt.bt.leaf import KEY_PATTERN, Leaf, absolute_key, param_problems
 from mazebt.bt.registry import DECORATORS, BuildContext, leaf_types
 from mazebt.errors import Problem, UserError, closest
-from mazebt.validate import Checker
+from mazebt.validate import Checker, describe
 from mazebt.yamlsource import KeyPath, Source, format_path
 from mazebt.yamlsource import load as load_yaml
 
@@ -264,7 +264,7 @@ class _Loader:
 
     def node(self, chk: Checker, path: KeyPath, value: Any) -> Node | None:
         if not isinstance(value, dict):
-            chk.fail(path, f"expected a node (a mapping such as '{{leaf: succeed}}'), got {_kind(value)}")
+            chk.fail(path, f"expected a node (a mapping such as '{{leaf: succeed}}'), got {describe(value)}")
             return None
         kinds = [k for k in KINDS if k in value]
         if not kinds:
@@ -289,7 +289,7 @@ class _Loader:
         if kind == "subtree":
             ref = value["subtree"]
             if not isinstance(ref, str) or not ref.isidentifier():
-                chk.fail(path + ("subtree",), f"expected a subtree name, got {_kind(ref)}")
+                chk.fail(path + ("subtree",), f"expected a subtree name, got {describe(ref)}")
                 return None
             return SubtreeNode(subtree=ref, name=name, remap=remap, origin=origin)
         return self._composite(chk, path, value, kind, name, remap, origin)
@@ -298,7 +298,7 @@ class _Loader:
         if value is None:
             return None
         if not isinstance(value, str) or not value.strip():
-            chk.fail(path, f"a node name must be non-empty text, got {_kind(value)}")
+            chk.fail(path, f"a node name must be non-empty text, got {describe(value)}")
             return None
         return value
 
@@ -311,7 +311,7 @@ class _Loader:
         for key, target in value.items():
             bad = [v for v in (key, target) if not isinstance(v, str) or not KEY_PATTERN.match(v)]
             if bad:
-                chk.fail(path + (key,), f"remap '{key}: {target}': {_kind(bad[0])} is not a key name"
+                chk.fail(path + (key,), f"remap '{key}: {target}': {describe(bad[0])} is not a key name"
                                         " (letters, digits, '_', parts separated by '/')")
                 continue
             out[key] = target
@@ -320,7 +320,7 @@ class _Loader:
     def _leaf(self, chk, path, value, name, remap, origin) -> LeafNode | None:
         type_ = value["leaf"]
         if not isinstance(type_, str):
-            chk.fail(path + ("leaf",), f"expected a leaf type name, got {_kind(type_)}")
+            chk.fail(path + ("leaf",), f"expected a leaf type name, got {describe(type_)}")
             return None
         cls = self.leaves.get(type_)
         if cls is None:
@@ -386,7 +386,7 @@ class _Loader:
                 chk.fail(opath, f"a {kind} needs 'memory: true' (resume the running child) or"
                                 f" 'memory: false' (re-check earlier children every tick), e.g. '{kind}: {{memory: false}}'")
             elif not isinstance(memory, bool):
-                chk.fail(opath + ("memory",), f"expected true or false, got {_kind(memory)}")
+                chk.fail(opath + ("memory",), f"expected true or false, got {describe(memory)}")
                 memory = None
         else:
             policy = options.get("policy")
@@ -396,7 +396,7 @@ class _Loader:
                 policy = None
             synchronise = options.get("synchronise")
             if synchronise is not None and not isinstance(synchronise, bool):
-                chk.fail(opath + ("synchronise",), f"expected true or false, got {_kind(synchronise)}")
+                chk.fail(opath + ("synchronise",), f"expected true or false, got {describe(synchronise)}")
                 synchronise = None
             if synchronise is not None and policy == "success_on_one":
                 chk.fail(opath + ("synchronise",), "'synchronise' applies to success_on_all and"
@@ -417,7 +417,7 @@ class _Loader:
             return None
         raw = value["children"]
         if not isinstance(raw, list) or not raw:
-            chk.fail(path + ("children",), f"expected a non-empty list of nodes, got {_kind(raw)}")
+            chk.fail(path + ("children",), f"expected a non-empty list of nodes, got {describe(raw)}")
             return None
         children = [self.node(chk, path + ("children", i), c) for i, c in enumerate(raw)]
         if any(c is None for c in children):
@@ -452,22 +452,6 @@ def _duplicate_keys(chk: Checker, path: Path) -> None:
 
     if root is not None:
         walk(root, ())
-
-
-def _kind(value: Any) -> str:
-    if value is None:
-        return "nothing (null)"
-    if isinstance(value, bool):
-        return f"a boolean ({value})"
-    if isinstance(value, str):
-        return f"a string ({value!r})"
-    if isinstance(value, (int, float)):
-        return f"a number ({value})"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, dict):
-        return "a mapping"
-    return type(value).__name__
 
 
 # -- checks across nodes and files -------------------------------------------------------------
