@@ -38,7 +38,8 @@ def centre_error(mm: Minimap, wall_left: float | None, wall_right: float | None,
         sel = near & ahead
         # Beside a side opening the window may hold no wall: then use the wall's whole extent.
         y = mm.hy[sel] if sel.sum() >= 3 else mm.hy[near]
-        bounds.append(float(y.mean()) if len(y) else y_wall)  # the band already drops outliers
+        # (sum / count: the mean without np.mean's per-call overhead; the band drops outliers)
+        bounds.append(float(y.sum()) / len(y) if len(y) else y_wall)
     k_left, k_right = bounds
     return 0.5 * (k_left + k_right)
 
@@ -54,7 +55,7 @@ def is_exit(beams: Beams, cfg: ExitConfig) -> bool:
         return False
     r = beams.ranges
     unreadable = np.isnan(r)
-    if unreadable.mean() > 0.5:
+    if np.count_nonzero(unreadable) > 0.5 * n:
         return False
     near = beams.hit & (r < cfg.range_m)
-    return float(near.mean()) <= cfg.max_fraction
+    return bool(np.count_nonzero(near) <= cfg.max_fraction * n)

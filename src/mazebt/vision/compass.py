@@ -51,6 +51,9 @@ class CompassResult:
 
 def fold(a: np.ndarray | float, w: float) -> np.ndarray | float:
     """Angle folded into [-w/2, w/2)."""
+    if isinstance(a, float):
+        # Python's float % has np.mod's sign rule (the divisor's) and result, without the array.
+        return (a + w / 2) % w - w / 2
     return np.mod(np.asarray(a) + w / 2, w) - w / 2
 
 

@@ -101,7 +101,7 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig, occupied: np.ndarray | None
         if hy_w is None:
             hy_w = mm.hy[(mm.hx >= x_lo) & (mm.hx <= x_hi)]
         near = hy_w[np.abs(hy_w - yw) <= 1.5 * cell]
-        y = float(near.mean()) if len(near) else yw
+        y = float(near.sum()) / len(near) if len(near) else yw
         out.append(abs(y))
     return _one_corridor(out[0], out[1], cfg)
 
@@ -199,10 +199,11 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """(start, end) index pairs of the True runs of a 1-D mask."""
-    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
-    starts = np.flatnonzero(d == 1)
-    ends = np.flatnonzero(d == -1) - 1
-    return list(zip(starts.tolist(), ends.tolist()))
+    # Padded with False at both ends, the changes alternate: a run starts, then ends.
+    padded = np.zeros(len(mask) + 2, dtype=bool)
+    padded[1:-1] = mask
+    edges = (padded[1:] != padded[:-1]).nonzero()[0].tolist()
+    return list(zip(edges[0::2], [e - 1 for e in edges[1::2]]))
 
 
 def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,

@@ -87,7 +87,7 @@ def fit_groups(x: np.ndarray, y: np.ndarray, starts: np.ndarray) -> dict[str, np
         ``sigma_p``, ``t_min``, ``t_max`` (extent along ``(-sin a, cos a)``), as in
         :func:`fit_line`.
     """
-    n = np.diff(np.append(starts, len(x))).astype(float)
+    n = (np.append(starts[1:], len(x)) - starts).astype(float)
     sx, sy = np.add.reduceat(x, starts), np.add.reduceat(y, starts)
     xm, ym = sx / n, sy / n
     sxx = np.add.reduceat(x * x, starts) - sx * xm
@@ -169,11 +169,11 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     key = key[order]
     xx, yy = x[pt[order]], y[pt[order]]
     lab = np.floor((key + 100.0) / 200.0)
-    brk = np.diff(lab) != 0
+    brk = lab[1:] != lab[:-1]
     if gap is not None:
-        brk |= np.diff(key) > gap
+        brk |= (key[1:] - key[:-1]) > gap
     starts = np.concatenate(([0], np.flatnonzero(brk) + 1))
-    sizes = np.diff(np.append(starts, len(key)))
+    sizes = np.append(starts[1:], len(key)) - starts
     keep = sizes >= min_points
     if not keep.any():
         return empty
