@@ -46,7 +46,8 @@ junction:
   mouth_offset_m: 0.10      # the box starts this far beyond the wall line (clear of its noise)
   seen_min_m: 0.10          # of an opening's columns (nothing occupied), this much must be seen
                             # free beyond the mouth (the rest may be shadowed or too far to see)
-  front_min_m: 0.40         # the way ahead is open when the box runs free this far past a junction
+  front_min_m: 0.40         # FRONT: the box runs free this far (two box depths) past the junction's
+                            # far edge (the far side of its side openings)
   front_width_m: 0.25       # width of the band tested ahead: less than the robot's 0.4 m, since the
                             # noisy walls of a 0.5 m corridor leave only ~0.3 m of seen-free cells
   front_lateral_m: 0.25     # the band ahead may lie at most this far to either side of the robot's
