@@ -49,7 +49,7 @@ from mazebt.validate import Checker
 from mazebt.vision.perception import WallLine
 from mazebt.world_model import motion_model
 from mazebt.world_model.motion_model import wrap_angle
-from mazebt.world_model.wall_map import MapConfig, MapWall, WallMap, observation_to_map
+from mazebt.world_model.wall_map import MapConfig, MapObservation, WallMap, observation_row
 
 DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "localisation.yaml"))
 
@@ -261,6 +261,12 @@ class _PoseEKF(ExtendedKalmanFilter):
         self.x = motion_model.f(self.x, u, self.dt)
 
 
+def _map_observation(row: tuple[float, ...]) -> MapObservation:
+    """A :class:`MapObservation` from a row of :func:`observation_row`."""
+    return MapObservation(row[0], row[1], np.array([[row[2], row[3]], [row[3], row[4]]]),
+                          np.array([[row[5], row[6]], [row[7], row[8]]]))
+
+
 @dataclass(frozen=True)
 class Estimate:
     """The localiser's output for one tick.
@@ -438,37 +444,157 @@ class Localiser:
         length = math.hypot(w.end[0] - w.start[0], w.end[1] - w.start[1])
         return length >= self.config.measurement.min_length_m
 
-    def _correct(self, w: WallLine, wall: MapWall, r_meas: np.ndarray) -> bool:
+    def _prepare(self, landmarks: Sequence[WallLine]) -> tuple[list[tuple[float, ...]], int]:
+        """The usable landmarks of a scan as plain floats, with their R (the checks of
+        :meth:`_usable` and the R of :meth:`_measurement_cov`, without numpy's per-call cost).
+
+        Args:
+            landmarks: walls seen in the scan.
+
+        Returns:
+            ``(rows, rejected)``: per usable landmark ``(alpha, p, x1, y1, x2, y2, R_aa, R_ap,
+            R_pp)`` (alpha wrapped), and how many landmarks were unusable.
+        """
+        mc = self.config.measurement
+        lo_a, lo_p, k = mc.min_sigma_alpha, mc.min_sigma_p, mc.sigma_scale
+        min_len = mc.min_length_m
+        rows = []
+        for w in landmarks:
+            try:
+                a, p, sa, sp = float(w.alpha), float(w.p), float(w.sigma_alpha), float(w.sigma_p)
+                x1, y1, x2, y2 = (float(w.start[0]), float(w.start[1]), float(w.end[0]),
+                                  float(w.end[1]))
+            except (TypeError, ValueError, IndexError):
+                continue
+            # one test for all eight: a sum is finite only if every term is (and no overflow)
+            if not math.isfinite(a + p + sa + sp + x1 + y1 + x2 + y2):
+                continue
+            if p < 0.0 or sa < 0.0 or sp < 0.0 or math.hypot(x2 - x1, y2 - y1) < min_len:
+                continue
+            sa, sp = max(sa, lo_a) * k, max(sp, lo_p) * k
+            s_c = -0.5 * (x1 + x2) * math.sin(a) + 0.5 * (y1 + y2) * math.cos(a)
+            va = sa * sa
+            rows.append(((a + math.pi) % motion_model.TWO_PI - math.pi, p, x1, y1, x2, y2,
+                         va, s_c * va, sp * sp + s_c * s_c * va))
+        return rows, len(landmarks) - len(rows)
+
+    def _map_rows(self, rows: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
+        """The landmarks put into the map frame at the current estimate (see
+        :func:`~mazebt.world_model.wall_map.observation_row`)."""
+        x = self._ekf.x
+        p = self._ekf.P
+        pose = (float(x[0, 0]), float(x[1, 0]), float(x[2, 0]))
+        pc = (float(p[0, 0]), float(p[0, 1]), float(p[0, 2]), float(p[1, 1]), float(p[1, 2]),
+              float(p[2, 2]))
+        return [observation_row(*r[:6], pose, pc, *r[6:]) for r in rows]
+
+    def _correct(self, rows: list[tuple[float, ...]], walls: list[int]) -> list[bool]:
+        """One stacked EKF update with every associated landmark that passes its gate.
+
+        For landmark i on wall ``(alpha_i, r_i)`` with covariance ``Sigma_w,i`` (flip sign
+        ``e_i = -1`` when the wall is seen from behind, else 1; ``c_i, s_i = cos, sin(alpha_i)``),
+        at the prior ``x^- = (x, y, theta)``, ``P^-``::
+
+            h_i(x) = [ alpha_i - theta (+ pi if e_i < 0),  e_i (r_i - x c_i - y s_i) ]
+            H_i    = [[ 0, 0, -1 ], [ -e_i c_i, -e_i s_i, 0 ]]
+            R_i    = R_meas,i + H_w,i Sigma_w,i H_w,i^T,  H_w,i = [[1, 0], [e_i (x s_i - y c_i), e_i]]
+            nu_i   = z_i - h_i(x^-),  nu_i,alpha <- wrap(nu_i,alpha)
+            d_i^2  = nu_i^T S_i^-1 nu_i <= update_gate_chi2,   S_i = H_i P^- H_i^T + R_i
+
+        The m landmarks that pass are stacked, ``z = [z_1; ...; z_m]``, ``H = [H_1; ...; H_m]``
+        (2m x 3), ``nu = [nu_1; ...; nu_m]``, ``R = blockdiag(R_1, ..., R_m)`` (the landmarks'
+        errors are independent given the pose), and one update is made (Joseph form)::
+
+            S   = H P^- H^T + R
+            K   = P^- H^T S^-1
+            x^+ = x^- + K nu                   (theta wrapped)
+            P^+ = (I - K H) P^- (I - K H)^T + K R K^T
+
+        h is linear in x and H does not depend on it, so this equals m sequential updates,
+        except that the flip, ``H_w`` and the gates are evaluated once, at the prior: the same to
+        first order. The 2 x 2 blocks ``S_i`` are written out in scalars::
+
+            H_i P H_i^T = [[P_tt,                    e_i (c_i P_xt + s_i P_yt)                 ],
+                           [e_i (c_i P_xt + s_i P_yt), c_i^2 P_xx + 2 c_i s_i P_xy + s_i^2 P_yy ]]
+
+        Args:
+            rows: the associated landmarks, as from :meth:`_prepare`.
+            walls: the walls they were associated with.
+
+        Returns:
+            Per landmark, whether it passed the gate and corrected the pose.
+        """
         ekf = self._ekf
-        flip = seen_from_behind(ekf.x, wall.alpha, wall.r)
-        hw = h_map_jacobian(ekf.x, wall.alpha, flip)
-        r_eff = r_meas + hw @ wall.cov @ hw.T
-        z = np.array([[wrap_angle(w.alpha)], [w.p]])
-        hj = h_jacobian(ekf.x, wall.alpha, wall.r, flip)
-        nu = residual(z, h_line(ekf.x, wall.alpha, wall.r, flip))
-        s = hj @ ekf.P @ hj.T + r_eff
+        xv, p = ekf.x, ekf.P
+        x, y, th = float(xv[0, 0]), float(xv[1, 0]), float(xv[2, 0])
+        pxx, pxy, pxt = float(p[0, 0]), float(p[0, 1]), float(p[0, 2])
+        pyy, pyt, ptt = float(p[1, 1]), float(p[1, 2]), float(p[2, 2])
+        gate = self.config.measurement.update_gate_chi2
+        two_pi = motion_model.TWO_PI
+        ok: list[bool] = []
+        h_rows: list[tuple[float, float, float]] = []
+        nus: list[float] = []
+        blocks: list[tuple[float, float, float]] = []
+        for z, j in zip(rows, walls):
+            w = self.wall_map[j]
+            c, s = math.cos(w.alpha), math.sin(w.alpha)
+            pred = w.r - (x * c + y * s)
+            e = -1.0 if pred < 0.0 else 1.0
+            h_a = w.alpha - th + (math.pi if e < 0.0 else 0.0)
+            nu_a = (z[0] - h_a + math.pi) % two_pi - math.pi
+            nu_p = z[1] - e * pred
+            g = e * (x * s - y * c)
+            wc = w.cov
+            wa, wb, wd = float(wc[0, 0]), float(wc[0, 1]), float(wc[1, 1])
+            r_aa = z[6] + wa
+            r_ap = z[7] + g * wa + e * wb
+            r_pp = z[8] + g * g * wa + 2.0 * g * e * wb + wd
+            s_aa = ptt + r_aa
+            s_ap = e * (c * pxt + s * pyt) + r_ap
+            s_pp = c * c * pxx + 2.0 * c * s * pxy + s * s * pyy + r_pp
+            det = s_aa * s_pp - s_ap * s_ap
+            passed = det > 0.0 and (s_pp * nu_a * nu_a - 2.0 * s_ap * nu_a * nu_p
+                                    + s_aa * nu_p * nu_p) / det <= gate   # NaN: False
+            ok.append(passed)
+            if passed:
+                h_rows += [(0.0, 0.0, -1.0), (-e * c, -e * s, 0.0)]
+                nus += [nu_a, nu_p]
+                blocks.append((r_aa, r_ap, r_pp))
+        m = len(blocks)
+        if m == 0:
+            return ok
+        hs = np.array(h_rows)
+        rs = np.zeros((2 * m, 2 * m))
+        for i, (r_aa, r_ap, r_pp) in enumerate(blocks):
+            rs[2 * i, 2 * i], rs[2 * i + 1, 2 * i + 1] = r_aa, r_pp
+            rs[2 * i, 2 * i + 1] = rs[2 * i + 1, 2 * i] = r_ap
+        pht = p @ hs.T
+        s_all = hs @ pht + rs
         try:
-            d2 = float((nu.T @ np.linalg.solve(s, nu)).item())
+            kg = np.linalg.solve(s_all, pht.T).T                          # P H^T S^-1 (S = S^T)
         except np.linalg.LinAlgError:
-            return False
-        if not math.isfinite(d2) or d2 > self.config.measurement.update_gate_chi2:
-            return False
-        ekf.update(z, h_jacobian, h_line, R=r_eff, args=(wall.alpha, wall.r, flip),
-                   hx_args=(wall.alpha, wall.r, flip), residual=residual)
-        ekf.x[2, 0] = wrap_angle(ekf.x[2, 0])
-        ekf.P = 0.5 * (ekf.P + ekf.P.T)
-        return True
+            return [False] * len(ok)
+        nu = np.array(nus)
+        xn = xv[:, 0] + kg @ nu
+        xn[2] = (xn[2] + math.pi) % two_pi - math.pi
+        ikh = np.eye(3) - kg @ hs
+        pn = ikh @ p @ ikh.T + kg @ rs @ kg.T
+        ekf.x = xn.reshape(3, 1)
+        ekf.P = 0.5 * (pn + pn.T)
+        ekf.y, ekf.K, ekf.S = nu, kg, s_all      # filterpy's names, for inspection
+        return ok
 
     def update(self, landmarks: Sequence[WallLine]) -> Estimate:
         """Correct the pose with the landmarks of one scan and grow the map.
 
-        Associations are made at the prior (so the order of landmarks does not matter), each
-        associated landmark then updates the filter in turn; afterwards the map is refined and
-        extended from the posterior. A landmark that matches no wall but lies near one (in angle,
-        offset and extent) is doubtful and only rejected: founding a wall from it would put a
-        slightly rotated duplicate in the map, which then competes with the original. When every
-        tick has had at least as many doubtful landmarks as matching ones for ``relock_after_ticks``
-        ticks, the estimate has left the gates: the covariance is inflated so they open again.
+        Associations are made at the prior (so the order of landmarks does not matter), all of a
+        scan's associated landmarks then update the filter in one stacked update (see
+        :meth:`_correct`); afterwards the map is refined and extended from the posterior. A
+        landmark that matches no wall but lies near one (in angle, offset and extent) is doubtful
+        and only rejected: founding a wall from it would put a slightly rotated duplicate in the
+        map, which then competes with the original. When every tick has had at least as many
+        doubtful landmarks as matching ones for ``relock_after_ticks`` ticks, the estimate has
+        left the gates: the covariance is inflated so they open again.
 
         Args:
             landmarks: walls seen in the current scan (robot frame).
@@ -477,44 +603,38 @@ class Localiser:
             The estimate after the update.
         """
         mc = self.config.measurement
-        ok = [w for w in landmarks if self._usable(w)]
-        rejected = len(landmarks) - len(ok)
-        x0, p0 = self._ekf.x.copy(), self._ekf.P.copy()
-        pairs: list[tuple[WallLine, int | None, bool, np.ndarray]] = []
-        for w in ok:
-            r_meas = self._measurement_cov(w)
-            mo = observation_to_map(w.alpha, w.p, w.start, w.end, x0, p0, r_meas)
-            idx, _, near = self.wall_map.associate(mo)
-            pairs.append((w, idx, near, r_meas))
-        associated = 0
-        used: list[bool] = []
-        for w, idx, _, r_meas in pairs:
-            hit = idx is not None and self._correct(w, self.wall_map[idx], r_meas)
-            associated += hit
-            used.append(hit)
-        doubtful = sum(1 for (_, idx, near, _), hit in zip(pairs, used) if near and not hit)
-        added = 0
-        x1, p1 = self._ekf.x.copy(), self._ekf.P.copy()
-        for (w, idx, near, r_meas), hit in zip(pairs, used):
-            if hit:
-                if self.learn_map:
-                    mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
-                    self.wall_map.merge(idx, mo)
-                continue
-            if near or not self.learn_map:
-                rejected += 1
-                continue
-            mo = observation_to_map(w.alpha, w.p, w.start, w.end, x1, p1, r_meas)
-            # against the map as it is now: a wall founded a moment ago from another piece of
-            # the same wall in this scan, or a match at the posterior
-            idx2, _, near2 = self.wall_map.associate(mo)
-            if idx2 is not None:
-                self.wall_map.merge(idx2, mo)
-            elif near2 or mo.length < self.config.map.min_new_length_m:
-                rejected += 1
-            else:
-                self.wall_map.add(mo)
-                added += 1
+        rows, rejected = self._prepare(landmarks)
+        associated = added = doubtful = 0
+        wm = self.wall_map
+        if rows:
+            idx, near = wm.associate_many(self._map_rows(rows))      # at the prior
+            sel = [i for i, j in enumerate(idx) if j >= 0]
+            hit = [False] * len(rows)
+            if sel:
+                for i, h in zip(sel, self._correct([rows[i] for i in sel], [idx[i] for i in sel])):
+                    hit[i] = h
+            associated = sum(hit)
+            doubtful = sum(1 for n, h in zip(near, hit) if n and not h)
+            post = self._map_rows(rows) if self.learn_map else []     # at the posterior
+            for i in range(len(rows)):
+                if hit[i]:
+                    if self.learn_map:
+                        wm.merge(idx[i], _map_observation(post[i]))
+                    continue
+                if near[i] or not self.learn_map:
+                    rejected += 1
+                    continue
+                mo = _map_observation(post[i])
+                # against the map as it is now: a wall founded a moment ago from another piece
+                # of the same wall in this scan, or a match at the posterior
+                idx2, _, near2 = wm.associate(mo)
+                if idx2 is not None:
+                    wm.merge(idx2, mo)
+                elif near2 or mo.length < self.config.map.min_new_length_m:
+                    rejected += 1
+                else:
+                    wm.add(mo)
+                    added += 1
         # lost: as many doubtful landmarks as matching ones for a while -> open the gates again
         self._lost = self._lost + 1 if doubtful > 0 and doubtful >= associated else 0
         if self._lost >= mc.relock_after_ticks:

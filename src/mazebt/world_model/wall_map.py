@@ -34,11 +34,11 @@ with the observed part.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from mazebt.world_model.motion_model import wrap_angle
+from mazebt.world_model.motion_model import TWO_PI, wrap_angle
 
 Segment = tuple[tuple[float, float], tuple[float, float]]
 
@@ -166,6 +166,47 @@ def observation_to_map(alpha: float, p: float, start: tuple[float, float],
     return MapObservation(aw, float(rw), 0.5 * (cov + cov.T), pts)
 
 
+def observation_row(alpha: float, p: float, x1: float, y1: float, x2: float, y2: float,
+                    pose: tuple[float, float, float], pc: tuple[float, ...],
+                    r_aa: float, r_ap: float, r_pp: float) -> tuple[float, ...]:
+    """:func:`observation_to_map` written out in scalars (no numpy: the per-tick path handles a
+    few landmarks, where numpy's per-call overhead would dominate).
+
+    With ``a = -x sin(alpha_w) + y cos(alpha_w)``, ``j = (cos(alpha_w), sin(alpha_w), a)`` (row 2
+    of ``J_x``) and the symmetric R and P, the two products are::
+
+        J_z R J_z^T = [[R_aa,           a R_aa + R_ap              ],
+                       [a R_aa + R_ap,  a^2 R_aa + 2 a R_ap + R_pp ]]
+        J_x P J_x^T = [[P_tt,           (P j)_t                    ],
+                       [(P j)_t,        j^T P j                    ]]
+
+    Args:
+        alpha, p: the observed line (robot frame).
+        x1, y1, x2, y2: its observed end points (robot frame).
+        pose: pose estimate (x, y, theta).
+        pc: its covariance's upper triangle (P_xx, P_xy, P_xt, P_yy, P_yt, P_tt).
+        r_aa, r_ap, r_pp: the measurement covariance R of (alpha, p).
+
+    Returns:
+        ``(alpha_w, r_w, S_aa, S_ar, S_rr, qx1, qy1, qx2, qy2)``: the line, its covariance and
+        the end points in the map frame.
+    """
+    x, y, th = pose
+    pxx, pxy, pxt, pyy, pyt, ptt = pc
+    aw = (alpha + th + math.pi) % TWO_PI - math.pi
+    c, s = math.cos(aw), math.sin(aw)
+    rw = p + x * c + y * s
+    a = -x * s + y * c
+    pj_t = c * pxt + s * pyt + a * ptt
+    jpj = (c * (c * pxx + s * pxy + a * pxt) + s * (c * pxy + s * pyy + a * pyt) + a * pj_t)
+    s_aa = r_aa + ptt
+    s_ar = a * r_aa + r_ap + pj_t
+    s_rr = a * a * r_aa + 2.0 * a * r_ap + r_pp + jpj
+    ct, st = math.cos(th), math.sin(th)
+    return (aw, rw, s_aa, s_ar, s_rr, ct * x1 - st * y1 + x, st * x1 + ct * y1 + y,
+            ct * x2 - st * y2 + x, st * x2 + ct * y2 + y)
+
+
 class WallMap:
     """Walls in the map frame; built from observations, read by the localiser and pictures.
 
@@ -221,6 +262,18 @@ class WallMap:
         return [{"id": w.id, "alpha": w.alpha, "r": w.r, "start": list(w.start),
                  "end": list(w.end), "sigma_alpha": math.sqrt(w.cov[0, 0]),
                  "sigma_r": math.sqrt(w.cov[1, 1]), "hits": w.hits} for w in self._walls]
+
+    def lines(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The lines of some walls as arrays (copies).
+
+        Args:
+            index: (m,) wall indices.
+
+        Returns:
+            ``(alpha, r, cov)``: (m,), (m,) and (m, 2, 2).
+        """
+        al, r, cov, _, _ = self._stack()
+        return al[index], r[index], cov[index]
 
     # ---- association -------------------------------------------------------------------------
     def _stack(self) -> tuple[np.ndarray, ...]:
@@ -286,6 +339,59 @@ class WallMap:
         i = int(np.argmin(d2))
         return i, float(d2[i]), True
 
+    def associate_many(self, rows: list[tuple[float, ...]]) -> tuple[list[int], list[bool]]:
+        """:meth:`associate` for the k observations of one scan, against the map as it is now.
+
+        The same gates as :meth:`distances`. The hard angle and offset limits are applied to
+        every (observation, wall) pair at once (arrays); the few pairs left get the Mahalanobis
+        gate and the extent check one by one. Angles are compared modulo pi:
+        ``t = (alpha_o - alpha_i + pi/2) mod 2 pi``, flipped (``(alpha_o + pi, -r_o)``) when
+        ``t >= pi``, and ``nu_alpha = t - pi/2`` (minus pi when flipped).
+
+        Args:
+            rows: observations as from :func:`observation_row`.
+
+        Returns:
+            ``(index, near)``: per observation the nearest matching wall (-1 for none) and
+            whether some wall is near it.
+        """
+        k, n = len(rows), len(self._walls)
+        index, near = [-1] * k, [False] * k
+        if n == 0 or k == 0:
+            return index, near
+        cfg = self.config
+        al, rr, _, _, _ = self._stack()
+        obs = np.array(rows)
+        t = (obs[:, 0:1] - al + 0.5 * math.pi) % TWO_PI                    # (k, n)
+        flip = t >= math.pi
+        da = np.where(flip, t - 1.5 * math.pi, t - 0.5 * math.pi)
+        dr = np.where(flip, -obs[:, 1:2], obs[:, 1:2]) - rr
+        ko, wi = np.nonzero((np.abs(da) <= cfg.max_angle_rad) & (np.abs(dr) <= cfg.max_offset_m))
+        if len(ko) == 0:
+            return index, near
+        best = [math.inf] * k
+        for i, j, a, d, f in zip(ko.tolist(), wi.tolist(), da[ko, wi].tolist(),
+                                 dr[ko, wi].tolist(), flip[ko, wi].tolist()):
+            w = self._walls[j]
+            o = rows[i]
+            # extent: the observed end points on the wall's tangent (-sin, cos)
+            sn, cs = math.sin(w.alpha), math.cos(w.alpha)
+            sa, sb = -o[5] * sn + o[6] * cs, -o[7] * sn + o[8] * cs
+            if max(min(sa, sb) - w.s1, w.s0 - max(sa, sb)) > cfg.max_gap_m:
+                continue
+            near[i] = True
+            c = w.cov
+            s_aa = float(c[0, 0]) + o[2]
+            s_rr = float(c[1, 1]) + o[4]
+            s_ar = float(c[0, 1]) + (-o[3] if f else o[3])
+            det = s_aa * s_rr - s_ar * s_ar
+            if not det > 0.0:
+                continue
+            d2 = (s_rr * a * a - 2.0 * s_ar * a * d + s_aa * d * d) / det
+            if d2 <= cfg.gate_chi2 and d2 < best[i]:
+                best[i], index[i] = d2, j
+        return index, near
+
     # ---- changing ----------------------------------------------------------------------------
     def add(self, obs: MapObservation) -> int:
         """Found a new wall from an observation.
@@ -318,25 +424,45 @@ class WallMap:
         Returns:
             The updated wall.
         """
+        # written out in scalars: numpy's per-call overhead on 2 x 2 arrays is most of the cost.
+        # S = Sigma_i + Sigma_o = [[a, b], [b, d]],  K = Sigma_i S^-1,  Sigma = (I - K) Sigma_i
         w = self._walls[index]
-        if abs(wrap_angle(obs.alpha - w.alpha)) > math.pi / 2:
-            obs = obs.flipped()
-        old_pts = np.array([w.start, w.end])
-        nu = np.array([wrap_angle(obs.alpha - w.alpha), obs.r - w.r])
-        s = w.cov + obs.cov
-        try:
-            k = w.cov @ np.linalg.inv(s)
-        except np.linalg.LinAlgError:
-            k = 0.5 * np.eye(2)  # singular sum: split the difference
-        m = np.array([w.alpha, w.r]) + k @ nu
-        cov = (np.eye(2) - k) @ w.cov
-        alpha = float(wrap_angle(m[0]))
-        t = np.array([-math.sin(alpha), math.cos(alpha)])
-        s_all = np.concatenate([old_pts @ t, obs.points @ t])
-        new = replace(w, alpha=alpha, r=float(m[1]), cov=self._floor(0.5 * (cov + cov.T)),
-                      s0=float(s_all.min()), s1=float(s_all.max()), hits=w.hits + 1)
+        oa, orr, oc = obs.alpha, obs.r, obs.cov
+        oaa, oar, orr_ = float(oc[0, 0]), float(oc[0, 1]), float(oc[1, 1])
+        if abs(wrap_angle(oa - w.alpha)) > math.pi / 2:
+            oa, orr, oar = wrap_angle(oa + math.pi), -orr, -oar      # the same line, flipped
+        pa, pq, pu = float(w.cov[0, 0]), float(w.cov[0, 1]), float(w.cov[1, 1])
+        nu_a, nu_r = wrap_angle(oa - w.alpha), orr - w.r
+        a, b, d = pa + oaa, pq + oar, pu + orr_
+        det = a * d - b * b
+        if det != 0.0 and math.isfinite(det):
+            k00, k01 = (pa * d - pq * b) / det, (pq * a - pa * b) / det
+            k10, k11 = (pq * d - pu * b) / det, (pu * a - pq * b) / det
+        else:
+            k00, k01, k10, k11 = 0.5, 0.0, 0.0, 0.5      # singular sum: split the difference
+        alpha = float(wrap_angle(w.alpha + k00 * nu_a + k01 * nu_r))
+        r = float(w.r + k10 * nu_a + k11 * nu_r)
+        c00 = pa - (k00 * pa + k01 * pq)
+        c01 = pq - (k00 * pq + k01 * pu)
+        c10 = pq - (k10 * pa + k11 * pq)
+        c11 = pu - (k10 * pq + k11 * pu)
+        off = 0.5 * (c01 + c10)
+        lo_a, lo_r = self.config.min_sigma_alpha ** 2, self.config.min_sigma_r ** 2
+        cov = np.array([[max(c00, lo_a), off], [off, max(c11, lo_r)]])   # the floor
+        # extent: the old end points r n + s t and the observed ones on the new tangent
+        tx, ty = -math.sin(alpha), math.cos(alpha)
+        onx, ony = math.cos(w.alpha), math.sin(w.alpha)
+        otx, oty = -ony, onx
+        s_all = [(w.r * onx + s_ * otx) * tx + (w.r * ony + s_ * oty) * ty for s_ in (w.s0, w.s1)]
+        pts = obs.points
+        s_all += [float(pts[0, 0]) * tx + float(pts[0, 1]) * ty,
+                  float(pts[1, 0]) * tx + float(pts[1, 1]) * ty]
+        new = MapWall(w.id, alpha, r, cov, min(s_all), max(s_all), w.hits + 1)
         self._walls[index] = new
-        self._arrays = None
+        if self._arrays is not None:   # keep the stacked arrays current instead of rebuilding
+            al, rr, cw, s0, s1 = self._arrays
+            al[index], rr[index], cw[index] = alpha, r, cov
+            s0[index], s1[index] = new.s0, new.s1
         return new
 
     def _floor(self, cov: np.ndarray) -> np.ndarray:
