@@ -10,7 +10,7 @@ State ``x = [x, y, theta]`` in the map frame (the start pose is the map origin).
 
    with the increment noise M scaled by the motion of the step (``localisation.yaml``).
 
-2. **Update** with every landmark associated to a mapped wall ``(alpha_w, r_w)``::
+2. **Update** with the landmarks associated to mapped walls ``(alpha_w, r_w)``; per landmark::
 
        h(x) = [ alpha_w - theta,  r_w - (x cos(alpha_w) + y sin(alpha_w)) ]
        H    = dh/dx = [[ 0,            0,            -1 ],
@@ -20,10 +20,16 @@ State ``x = [x, y, theta]`` in the map frame (the start pose is the map origin).
    becomes ``(alpha_w - theta + pi, -(r_w - ...))`` (second row of H negated), so the prediction
    has the observation's convention ``p >= 0``. The residual wraps its angle; the measurement
    noise is the landmark's R (its sigmas read about the centroid of its points, see
-   :meth:`Localiser._measurement_cov`) plus the wall's own uncertainty mapped through
+   :meth:`Localiser._prepare`) plus the wall's own uncertainty mapped through
    ``H_w = dh/d(alpha_w, r_w)``::
 
        R_eff = R + H_w Sigma_w H_w^T,   H_w = [[1, 0], [x sin(alpha_w) - y cos(alpha_w), 1]]
+
+   All landmarks of a scan that pass their gate make one stacked update (z, h, H stacked,
+   R block-diagonal; :meth:`Localiser._correct`). The per-landmark functions below
+   (:func:`h_line`, :func:`h_jacobian`, :func:`h_map_jacobian`, :func:`residual`) state the
+   model one landmark at a time, in filterpy's calling convention; the tests check the stacked
+   update against sequential filterpy updates built from them.
 
 3. **Map**: associated landmarks refine and extend their walls (seen from the posterior); the
    others found new walls.
@@ -408,45 +414,20 @@ class Localiser:
         ekf.P = 0.5 * (ekf.P + ekf.P.T)
 
     # ---- correction --------------------------------------------------------------------------
-    def _measurement_cov(self, w: WallLine) -> np.ndarray:
-        """R for a landmark, reading its sigmas as those of a fit about its points' centroid.
+    def _prepare(self, landmarks: Sequence[WallLine]) -> tuple[list[tuple[float, ...]], int]:
+        """The usable landmarks of a scan as plain floats, with their measurement covariance R.
 
-        A line fit pins the offset best at the centroid ``c`` of its points; turning the normal
-        by ``d_alpha`` about ``c`` moves the foot-point offset by ``s_c d_alpha`` with
-        ``s_c = c . t``, ``t = (-sin(alpha), cos(alpha))`` (c taken as the extent's midpoint)::
+        Unusable: a non-finite or non-numeric value, ``p < 0``, a negative sigma, or an observed
+        extent shorter than ``min_length_m``. The sigmas (floored, times ``sigma_scale``) are read
+        as those of a line fit about the centroid ``c`` of its points: turning the normal by
+        ``d_alpha`` about ``c`` moves the foot-point offset by ``s_c d_alpha`` with ``s_c = c . t``,
+        ``t = (-sin(alpha), cos(alpha))`` (c taken as the extent's midpoint)::
 
             R = [[s_a^2,       s_c s_a^2            ],
                  [s_c s_a^2,   s_p^2 + s_c^2 s_a^2  ]]
 
-        Args:
-            w: the landmark.
-
-        Returns:
-            The 2 x 2 covariance of (alpha, p).
-        """
-        mc = self.config.measurement
-        sa = max(float(w.sigma_alpha), mc.min_sigma_alpha) * mc.sigma_scale
-        sp = max(float(w.sigma_p), mc.min_sigma_p) * mc.sigma_scale
-        mid = 0.5 * (np.asarray(w.start, dtype=float) + np.asarray(w.end, dtype=float))
-        s_c = float(-mid[0] * math.sin(w.alpha) + mid[1] * math.cos(w.alpha))
-        va = sa ** 2
-        return np.array([[va, s_c * va], [s_c * va, sp ** 2 + s_c ** 2 * va]])
-
-    def _usable(self, w: WallLine) -> bool:
-        vals = (w.alpha, w.p, w.sigma_alpha, w.sigma_p, *w.start, *w.end)
-        try:
-            if not all(math.isfinite(float(v)) for v in vals):
-                return False
-        except (TypeError, ValueError):
-            return False
-        if w.p < 0.0 or w.sigma_alpha < 0.0 or w.sigma_p < 0.0:
-            return False
-        length = math.hypot(w.end[0] - w.start[0], w.end[1] - w.start[1])
-        return length >= self.config.measurement.min_length_m
-
-    def _prepare(self, landmarks: Sequence[WallLine]) -> tuple[list[tuple[float, ...]], int]:
-        """The usable landmarks of a scan as plain floats, with their R (the checks of
-        :meth:`_usable` and the R of :meth:`_measurement_cov`, without numpy's per-call cost).
+        Plain floats, not numpy: a scan has a few landmarks, where numpy's per-call overhead
+        would be most of the cost.
 
         Args:
             landmarks: walls seen in the scan.

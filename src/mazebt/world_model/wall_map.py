@@ -263,18 +263,6 @@ class WallMap:
                  "end": list(w.end), "sigma_alpha": math.sqrt(w.cov[0, 0]),
                  "sigma_r": math.sqrt(w.cov[1, 1]), "hits": w.hits} for w in self._walls]
 
-    def lines(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The lines of some walls as arrays (copies).
-
-        Args:
-            index: (m,) wall indices.
-
-        Returns:
-            ``(alpha, r, cov)``: (m,), (m,) and (m, 2, 2).
-        """
-        al, r, cov, _, _ = self._stack()
-        return al[index], r[index], cov[index]
-
     # ---- association -------------------------------------------------------------------------
     def _stack(self) -> tuple[np.ndarray, ...]:
         if self._arrays is None:
