@@ -291,3 +291,71 @@ def test_odometry_heading_crossing_pi_is_a_small_turn_not_a_jump():
     assert not est.odometry_skipped
     assert wrap_angle(est.pose[2] - (math.pi + 0.01)) == pytest.approx(0.0, abs=1e-12)
     assert -math.pi <= est.pose[2] < math.pi
+
+
+# ---- the stacked update ----------------------------------------------------------------------
+def _r_meas(w, cfg=CFG):
+    """R of a landmark as docs/localisation.md states it (sigmas about the extent's midpoint)."""
+    mc = cfg.measurement
+    sa = max(w.sigma_alpha, mc.min_sigma_alpha) * mc.sigma_scale
+    sp = max(w.sigma_p, mc.min_sigma_p) * mc.sigma_scale
+    mid = 0.5 * (np.array(w.start) + np.array(w.end))
+    s_c = -mid[0] * math.sin(w.alpha) + mid[1] * math.cos(w.alpha)
+    return np.array([[sa ** 2, s_c * sa ** 2], [s_c * sa ** 2, sp ** 2 + s_c ** 2 * sa ** 2]])
+
+
+def _sequential(x0, p0, pairs):
+    """Reference: one filterpy EKF update per (landmark, wall), each at the running estimate."""
+    from filterpy.kalman import ExtendedKalmanFilter
+
+    ekf = ExtendedKalmanFilter(dim_x=3, dim_z=2)
+    ekf.x, ekf.P = np.array(x0, dtype=float).reshape(3, 1), np.array(p0, dtype=float)
+    for w, wall in pairs:
+        flip = loc.seen_from_behind(ekf.x, wall.alpha, wall.r)
+        hw = loc.h_map_jacobian(ekf.x, wall.alpha, flip)
+        args = (wall.alpha, wall.r, flip)
+        ekf.update(np.array([[wrap_angle(w.alpha)], [w.p]]), loc.h_jacobian, loc.h_line,
+                   R=_r_meas(w) + hw @ wall.cov @ hw.T, args=args, hx_args=args,
+                   residual=loc.residual)
+    return ekf.x.ravel(), ekf.P
+
+
+def test_stacked_update_equals_sequential_updates_to_first_order():
+    m = WallMap.from_segments(CFG.map, CORRIDOR)
+    prior = (3.0, 0.06, 0.02)                        # 6 cm and 1.1 deg off the truth
+    p0 = np.diag([0.03, 0.03, 0.01]) ** 2
+    truth = (3.0, 0.0, 0.0)
+    obs = [seen(CORRIDOR[0], truth, rng=np.random.default_rng(3)),    # left wall: y and theta
+           seen(CORRIDOR[2], truth, rng=np.random.default_rng(4))]    # far end: x and theta
+    L = loc.Localiser(wall_map=m, learn_map=False, pose=prior, covariance=p0)
+    est = L.update(obs)
+    x_ref, p_ref = _sequential(prior, p0, [(obs[0], m[0]), (obs[1], m[2])])
+    assert est.associated == 2
+    # equal but for H_w (the wall's own uncertainty) taken at the prior, not at the estimate
+    # after the first landmark: a second-order term, here 1e-7 m against a 6 cm correction
+    assert np.array(est.pose) == pytest.approx(x_ref, abs=1e-6)
+    assert np.allclose(est.covariance, p_ref, rtol=0.0, atol=1e-4 * np.abs(p_ref).max())
+    # the update did real work: the estimate moved onto the truth and shrank its covariance
+    assert abs(est.pose[1] - truth[1]) < 0.025 and abs(est.pose[2]) < 0.005   # 2 sigma of P
+    assert np.trace(est.covariance) < 0.1 * np.trace(p0)
+    # the order of the landmarks does not matter
+    L2 = loc.Localiser(wall_map=m, learn_map=False, pose=prior, covariance=p0)
+    est2 = L2.update(obs[::-1])
+    assert est2.pose == pytest.approx(est.pose, abs=1e-12)
+
+
+def test_stacked_residual_wraps_the_angle():
+    # the back wall x = -1 is stored with normal 0 and seen from behind: the prediction is
+    # alpha_w - theta + pi = pi - 0.002, the observation -pi + 0.001 (the unwrapped residual is
+    # -2 pi + 0.003); a second landmark on the left wall is stacked with it
+    m = WallMap.from_segments(CFG.map, CORRIDOR)
+    prior, truth = (0.0, 0.0, 0.002), (0.0, 0.0, -0.001)
+    p0 = np.diag([0.01, 0.01, 0.01]) ** 2
+    obs = [seen(CORRIDOR[3], truth), seen(CORRIDOR[0], truth)]
+    assert m[3].alpha == pytest.approx(0.0) and obs[0].alpha == pytest.approx(-math.pi + 0.001)
+    L = loc.Localiser(wall_map=m, learn_map=False, pose=prior, covariance=p0)
+    est = L.update(obs)
+    assert est.associated == 2
+    assert est.pose[2] == pytest.approx(truth[2], abs=3e-4)      # pulled by 0.003, not 2 pi
+    x_ref, _ = _sequential(prior, p0, [(obs[0], m[3]), (obs[1], m[0])])
+    assert np.array(est.pose) == pytest.approx(x_ref, abs=1e-6)

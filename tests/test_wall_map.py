@@ -155,3 +155,51 @@ def test_two_pieces_of_one_new_wall_in_one_scan_found_one_wall():
     est = L.update(pieces)
     assert est.added == 1 and len(L.wall_map) == 1
     assert L.wall_map[0].length == pytest.approx(3.5, abs=1e-6)
+
+
+# ---- the per-tick forms: scalars and batches against the reference functions -----------------
+def _row(w, pose, p):
+    from mazebt.world_model.wall_map import observation_row
+
+    pc = (p[0, 0], p[0, 1], p[0, 2], p[1, 1], p[1, 2], p[2, 2])
+    return observation_row(w.alpha, w.p, *w.start, *w.end, pose, pc, R[0, 0], R[0, 1], R[1, 1])
+
+
+def test_observation_row_equals_observation_to_map():
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(3, 3)) * 0.02
+    p = a @ a.T                                       # a full (correlated) pose covariance
+    for pose in [(0.0, 0.0, 0.0), (2.0, 0.5, 1.2), (3.0, 5.0, -2.5), (-1.0, 4.0, 3.1)]:
+        w = seen(((1.0, 2.0), (4.0, 3.0)), pose)
+        mo = observation_to_map(w.alpha, w.p, w.start, w.end, np.array(pose), p, R)
+        row = _row(w, pose, p)
+        assert row[:2] == pytest.approx((mo.alpha, mo.r), abs=1e-12)
+        assert np.allclose([[row[2], row[3]], [row[3], row[4]]], mo.cov, rtol=1e-9, atol=1e-15)
+        assert np.allclose(np.reshape(row[5:], (2, 2)), mo.points, atol=1e-12)
+
+
+def test_associate_many_equals_associate_one_by_one():
+    # walls in both signs, parallel neighbours, collinear pieces across gaps, a wall near pi
+    segs = [((0.0, 1.0), (5.0, 1.0)), ((5.0, 0.0), (0.0, 0.0)), ((0.0, 0.5), (2.0, 0.5)),
+            ((3.0, 0.5), (5.0, 0.5)), ((6.0, -1.0), (6.0, 2.0)), ((-1.0, 2.0), (-1.0, -1.0))]
+    m = WallMap.from_segments(CFG, segs, sigma_alpha=0.01, sigma_r=0.01)
+    rng = np.random.default_rng(11)
+    rows, mos = [], []
+    for _ in range(200):
+        pose = (rng.uniform(0.5, 4.5), rng.uniform(0.1, 0.9), rng.uniform(-math.pi, math.pi))
+        seg = segs[rng.integers(len(segs))]
+        t0, t1 = np.sort(rng.uniform(-0.2, 1.2, 2))
+        a, b = np.array(seg[0]), np.array(seg[1])
+        piece = (a + t0 * (b - a), a + t1 * (b - a))
+        w = seen(piece, pose, sigma_alpha=0.05, sigma_p=0.1, rng=rng)   # some miss the gates
+        pose_err = np.array(pose) + rng.normal(0.0, [0.05, 0.05, 0.03])
+        p = np.diag([0.05, 0.05, 0.03]) ** 2
+        rows.append(_row(w, tuple(pose_err), p))
+        mos.append(observation_to_map(w.alpha, w.p, w.start, w.end, pose_err, p, R))
+    index, near = m.associate_many(rows)
+    expected = [m.associate(mo) for mo in mos]
+    assert index == [-1 if i is None else i for i, _, _ in expected]
+    assert near == [n for _, _, n in expected]
+    # the mixture the test is meant to have: matches, near misses and strangers
+    assert 50 < sum(i >= 0 for i in index) < 190 and not all(near)
+    assert any(n and i < 0 for i, n in zip(index, near))
