@@ -191,3 +191,22 @@ def test_the_2015_open_space_is_never_a_dead_end(x, y, deg):
     assert p.junction.kind in (JunctionKind.JUNCTION, JunctionKind.OPEN_SPACE)
     if p.junction.kind is JunctionKind.JUNCTION:
         assert _openings(p) == {"left", "right"}
+
+
+@pytest.mark.parametrize("x,y,deg,side,dist", [(7.2, 3.6, 90, "right", 0.4),
+                                                (6.9, 1.6, -90, "left", 0.6)])
+@pytest.mark.parametrize("seed", [0, 2])
+def test_the_2015_room_opens_beyond_the_middle_wall(x, y, deg, side, dist, seed):
+    """Driving along the 2015 room's west half (1.75 m between its wall and the middle wall):
+    the way on is around the middle wall's end, ahead, not the floor beside the robot. (A rule
+    that dropped the far wall made the floor an opening at 0 m and the robot circled the room.)
+    The room may also read as open space; its side opening still lies ahead."""
+    p, _, an = _perceive(_maze_2015(), (x, y, math.radians(deg)), sigma=0.01, dropout=0.0,
+                         seed=seed)
+    runs = [r for r in an.runs if r.side.value == side]
+    assert runs and all(abs(r.x_near - dist) < 0.1 for r in runs)
+    assert p.junction.kind in (JunctionKind.JUNCTION, JunctionKind.OPEN_SPACE)
+    assert side in _openings(p)
+    if p.junction.kind is JunctionKind.JUNCTION:
+        assert _openings(p) == {side}
+        assert abs(p.junction.distance_m - dist) < 0.1

@@ -108,24 +108,21 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig, occupied: np.ndarray | None
 
 def _one_corridor(a1: float | None, a2: float | None,
                   cfg: JunctionConfig) -> tuple[float | None, float | None]:
-    """Keep only walls that bound one corridor holding the robot (at most ``W_max`` wide:
-    ``max_corridor_m`` + 0.1 m, the slack of the wall search).
+    """Drop walls that cannot bound a corridor holding the robot.
 
-    Walls farther apart (``a1 + a2 > W_max``) cannot both be the robot's corridor walls: they are
-    the far walls of a crossing area, or of a corridor the robot is crossing. Taken as corridor
-    walls, they moved the side boxes beyond those far walls and hid the openings beside the
-    robot. The nearer wall stays when the robot could be driving in a corridor along it
-    (``a <= W_max / 2``: a robot in a corridor keeps to its middle part); otherwise neither
-    stays, and the side boxes start from the robot's body.
+    With ``W_max`` = ``max_corridor_m`` + 0.1 m (the slack of the wall search): walls on both
+    sides, farther apart than ``W_max`` and each farther than ``W_max / 2`` from the robot, are
+    no corridor walls (a robot in a corridor keeps to its middle part, so one of its walls is
+    within ``W_max / 2``): they are the far ends of a crossing area or of a corridor the robot is
+    crossing (the 2015 maze's column beside its pillar). Taken as corridor walls, they moved the
+    side boxes beyond those far ends and hid the openings beside the robot; without them the side
+    boxes start at the robot's body. One near wall and one far wall are kept: that is a room or
+    a wide corridor, whose openings lie beyond the far wall (the 2015 maze's open room).
     """
     w_max = cfg.max_corridor_m + 0.1
-    if a1 is None or a2 is None or a1 + a2 <= w_max:
-        return a1, a2
-    near_left = a1 <= a2
-    a = a1 if near_left else a2
-    if a > w_max / 2:
+    if a1 is not None and a2 is not None and a1 + a2 > w_max and min(a1, a2) > w_max / 2:
         return None, None
-    return (a, None) if near_left else (None, a)
+    return a1, a2
 
 
 def _masks(mm: Minimap) -> tuple[np.ndarray, np.ndarray]:
