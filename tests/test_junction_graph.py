@@ -382,3 +382,30 @@ def test_a_bad_configuration_names_key_and_line(tmp_path):
     p.write_text("merge: {}\ndraw: {tick_m: 0.2}\n")
     with pytest.raises(UserError, match="missing required key 'radius_m'"):
         load_graph_config(p)
+
+
+def test_a_stale_departure_through_a_closed_opening_records_nothing():
+    """The robot left d by its end wall (a door that stayed shut, now a dead end), turned back
+    and reached c: no corridor through the wall appears, and c's way to d is untouched."""
+    g = JunctionGraph()
+    c = g.add_node(0, 0, openings=[E, N])
+    d = g.add_node(2, 0, JunctionKind.DEAD_END, openings=[W])
+    g.traverse(c, E, d, 2.0)
+    g.mark(d, E, ST.DEAD_END)
+    t = g.traverse(d, E, c, 2.0, arrival=W)
+    assert t.edge is None and not t.new_edge
+    assert g.graph.number_of_edges() == 1 and g.opening(d, E).state is ST.DEAD_END
+    assert g.follow(c, E) == (d, W) and g.passable(c, E)
+    g.block(c, N)
+    g.traverse(c, N, d, 3.0, arrival=E)        # stale too: c's north is blocked
+    assert g.opening(c, N).state is ST.BLOCKED and g.graph.number_of_edges() == 1
+
+
+def test_a_port_keeps_its_first_corridor():
+    g = JunctionGraph()
+    a = g.add_node(0, 0, openings=[E])
+    b = g.add_node(2, 0, openings=[W, N])
+    x = g.add_node(2, 2, openings=[S, W])
+    g.traverse(a, E, b, 2.0)
+    g.traverse(x, W, a, 3.0, arrival=W)          # an inconsistent drive into a's east port
+    assert g.follow(a, E) == (b, W)

@@ -206,12 +206,12 @@ class Traversal:
     """Result of :meth:`JunctionGraph.traverse`.
 
     Args:
-        edge: the corridor driven.
+        edge: the corridor driven (None when the departure was stale and nothing was recorded).
         new_edge: the corridor was not known before.
         loop: a new corridor arrived at a node visited before: the robot closed a loop.
     """
 
-    edge: EdgeKey
+    edge: EdgeKey | None
     new_edge: bool
     loop: bool
 
@@ -378,16 +378,18 @@ class JunctionGraph:
         return _other_end(self.edge(rec.edge)["ends"], node, direction)
 
     def passable(self, node: str, direction: Direction) -> bool:
-        """The robot may leave ``node`` by ``direction`` along its known corridor."""
+        """The robot may leave ``node`` by ``direction`` along its known corridor: the opening is
+        neither DEAD_END nor BLOCKED, the corridor is not blocked, nor is its far end."""
         rec = self.opening(node, direction)
         if rec is None or rec.edge is None or rec.state in CLOSED:
             return False
         data = self.edge(rec.edge)
         if data["blocked"]:
             return False
+        # the far end may be a DEAD_END (pointless to go that way from there) but not BLOCKED
         other, port = _other_end(data["ends"], node, direction)
         orec = self.opening(other, port)
-        return orec is None or orec.state not in CLOSED
+        return orec is None or orec.state is not OpeningState.BLOCKED
 
     def frontier(self, states: Iterable[OpeningState] = (OpeningState.UNEXPLORED,)
                  ) -> list[tuple[str, Direction]]:
@@ -532,8 +534,12 @@ class JunctionGraph:
         """Record that the robot drove from ``from_node`` out by ``direction`` to ``to_node``.
 
         Marks the opening left by and the opening arrived through (``opposite(arrival)``) as
-        EXPLORED (an EXIT opening stays EXIT), counts the passes, and adds the corridor or counts
-        one more traversal of it. The corridor's length is the running mean of the drives.
+        EXPLORED (EXIT, DEAD_END and BLOCKED openings keep their state), counts the passes, and
+        adds the corridor or counts one more traversal of it. The corridor's length is the running
+        mean of the drives. A port keeps the first corridor recorded through it unless that one is
+        blocked. A departure through a BLOCKED opening, or through a dead-end node's DEAD_END end
+        wall, is stale (nobody drives through a wall): only the arrival is counted, and the
+        result's ``edge`` is None.
 
         Args:
             from_node: node left.
@@ -557,6 +563,14 @@ class JunctionGraph:
         if nodes[from_node]["visits"] == 0:
             nodes[from_node]["visits"] = 1  # the robot was there: it started from it
         out = self.openings(from_node).setdefault(direction, OpeningRecord())
+        if out.state is OpeningState.BLOCKED or (
+                out.state is OpeningState.DEAD_END
+                and nodes[from_node]["kind"] is JunctionKind.DEAD_END):
+            # nobody leaves through a wall (a blocked way, a dead end's end wall): a stale
+            # departure (e.g. the robot turned back from a block and the caller still names the
+            # way it set out by); count the arrival only
+            nodes[to_node]["visits"] += 1
+            return Traversal(None, False, False)
         inn = self.openings(to_node).setdefault(port, OpeningRecord())
         key: EdgeKey | None = None
         if out.edge is not None and _other_end(self.edge(out.edge)["ends"], from_node,
@@ -575,8 +589,10 @@ class JunctionGraph:
         nodes[to_node]["visits"] += 1
         for rec, attr in ((out, "departures"), (inn, "arrivals")):
             setattr(rec, attr, getattr(rec, attr) + 1)
-            rec.edge = key
-            if rec.state is not OpeningState.EXIT:
+            # a port leads into one corridor: the first one recorded stays unless it is blocked
+            if rec.edge is None or self.edge(rec.edge)["blocked"]:
+                rec.edge = key
+            if rec.state not in CLOSED and rec.state is not OpeningState.EXIT:
                 rec.state = OpeningState.EXPLORED
         return Traversal(key, new_edge, loop)
 
