@@ -12,6 +12,7 @@ Run::
     /tmp/v/bin/python benchmarks/bench_localisation.py --laps 1 --drift 0.05 --seeds 4
     /tmp/v/bin/python benchmarks/bench_localisation.py --extractor standin
     /tmp/v/bin/python benchmarks/bench_localisation.py --baseline HEAD~1   # before / after
+    /tmp/v/bin/python benchmarks/bench_localisation.py --laps 1 --grid-walls 200 --baseline REV
 
 Prints position error p95/max [m] and heading error p95/max [deg] for the estimate and for
 dead reckoning, per drift setting, and the CPU time of ``Localiser.step`` per tick (median, p99;
@@ -245,9 +246,34 @@ def run(drift: float, laps: float, seed: int, speed: float, which: str = "auto")
     return replay(record(drift, laps, seed, speed, which), Localiser)
 
 
+def grid_walls(n: int, seed: int = 0) -> list:
+    """``n`` unit walls of a 1 m grid maze far from the ring (x 20..40 m), to time the
+    localiser with a bigger map: axis-parallel like the ring's, many collinear, never seen."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        x, y = 20 + int(rng.integers(0, 20)), -10 + int(rng.integers(0, 20))
+        out.append(((x, y), (x + 1, y)) if i % 2 else ((x, y), (x, y + 1)))
+    return out
+
+
+def factory(localiser_cls, wall_map_cls, extra: list):
+    """A zero-argument localiser factory, its map seeded with ``extra`` walls when given."""
+    if not extra:
+        return localiser_cls
+    from mazebt.world_model.localisation import load_localisation_config
+
+    cfg = load_localisation_config().map
+    return lambda: localiser_cls(wall_map=wall_map_cls.from_segments(cfg, extra, 0.001, 0.002))
+
+
 def baseline_localiser(rev: str):
     """The ``Localiser`` class as it was at git revision ``rev`` (with that revision's wall map),
-    loaded from ``git show`` into private modules, for before/after comparisons in one process."""
+    loaded from ``git show`` into private modules, for before/after comparisons in one process.
+
+    Returns:
+        That revision's ``(Localiser, WallMap)`` classes.
+    """
     import importlib.util
     import subprocess
     import sys
@@ -272,7 +298,7 @@ def baseline_localiser(rev: str):
         lm = load("_baseline_localisation", "src/mazebt/world_model/localisation.py")
     finally:
         sys.modules[key] = saved
-    return lm.Localiser
+    return lm.Localiser, wm.WallMap
 
 
 def relative_segment(start, seg) -> tuple:
@@ -335,14 +361,21 @@ def main() -> None:
     ap.add_argument("--baseline", metavar="REV",
                     help="also replay each run into the Localiser of git revision REV (before/after"
                          " side by side: accuracy and CPU time per step on the same streams)")
+    ap.add_argument("--grid-walls", type=int, default=0, metavar="N",
+                    help="start every localiser with N far-away grid walls in its map (timing"
+                         " with a bigger map; they are never seen)")
     args = ap.parse_args()
     print(f"# bench_localisation  {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}  {machine()}")
-    old = baseline_localiser(args.baseline) if args.baseline else None
+    from mazebt.world_model.wall_map import WallMap
+
+    extra = grid_walls(args.grid_walls)
+    new = factory(Localiser, WallMap, extra)
+    old = factory(*baseline_localiser(args.baseline), extra) if args.baseline else None
     rows = []
     for d in args.drift:
         for seed in args.seeds:
             stream = record(d, args.laps, seed, args.speed, args.extractor)
-            r = replay(stream, Localiser)
+            r = replay(stream, new)
             b = replay(stream, old) if old else None
             rows.append((d, seed, r, b))
             if args.plot and len(rows) == 1:
