@@ -103,8 +103,15 @@ def test_a_side_opening_missed_from_far_is_tolerated_and_added_later():
 def test_two_missing_openings_make_another_node():
     g = JunctionGraph()
     g.observe((0, 0, 0), junction(d=1.0, kind=JunctionKind.DEAD_END))   # signature {W}
-    other = g.observe((0.05, 0, 0), junction(L, R, F, d=0.95))        # {N, S, E, W}
+    other = g.observe((0.35, 0, 0), junction(L, R, F, d=0.95))        # {N, S, E, W}, 0.3 m on
     assert other.created and len(g) == 2
+
+
+def test_the_same_place_is_the_same_node_whatever_the_openings():
+    g = JunctionGraph()
+    first = g.observe((0, 0, 0), junction(d=1.0, kind=JunctionKind.DEAD_END)).node
+    again = g.observe((0.1, 0, 0), junction(L, R, F, d=0.95))         # 5 cm away
+    assert again.node == first and set(g.openings(first)) == {N, S, E, W}
 
 
 def test_position_fusion_weights_the_close_observation_more():
@@ -375,7 +382,8 @@ def test_default_configuration_is_documented_values():
 def test_a_bad_configuration_names_key_and_line(tmp_path):
     p = tmp_path / "g.yaml"
     p.write_text("merge:\n  radius_m: -1\n  drift_fraction: 0.03\n  range_fraction: 0.05\n"
-                 "  radius_max_m: 1.2\n  signature_tolerance: 1\ndraw:\n  tick_m: 0.2\n")
+                 "  radius_max_m: 1.2\n  signature_tolerance: 1\n  same_place_m: 0.25\n"
+                 "draw:\n  tick_m: 0.2\n")
     with pytest.raises(UserError) as err:
         load_graph_config(p)
     assert "merge.radius_m" in str(err.value) and ":2:" in str(err.value)

@@ -244,6 +244,7 @@ class MergeConfig:
     range_fraction: float
     radius_max_m: float
     signature_tolerance: int
+    same_place_m: float
 
 
 @dataclass(frozen=True)
@@ -280,7 +281,7 @@ def _load_config(path: Path) -> GraphConfig:
     top = c.mapping((), data, ["merge", "draw"])
     c.raise_if_any()
     names = ["radius_m", "drift_fraction", "range_fraction", "radius_max_m",
-             "signature_tolerance"]
+             "signature_tolerance", "same_place_m"]
     m = c.mapping(("merge",), top["merge"], required=names) or {}
     d = c.mapping(("draw",), top["draw"], required=["tick_m"]) or {}
     c.raise_if_any()
@@ -293,6 +294,7 @@ def _load_config(path: Path) -> GraphConfig:
         radius_max_m=c.number(("merge", "radius_max_m"), m["radius_max_m"], positive=True),
         signature_tolerance=c.integer(("merge", "signature_tolerance"),
                                       m["signature_tolerance"], minimum=0),
+        same_place_m=c.number(("merge", "same_place_m"), m["same_place_m"], minimum=0.0),
     )
     tick = c.number(("draw", "tick_m"), d["tick_m"], positive=True)
     c.raise_if_any()
@@ -434,7 +436,10 @@ class JunctionGraph:
             gate    = min(r_max, sqrt(r_obs^2 + r_node^2 + r_drift^2))
 
         and the observation merges into the nearest node within its gate whose signature differs
-        in at most ``signature_tolerance`` directions (fewest differences first). A merge fuses
+        in at most ``signature_tolerance`` directions (fewest differences first); a node closer
+        than ``same_place_m`` is the same place whatever the signatures say (perception may see a
+        junction's openings differently from two spots; two decision points are never that close),
+        and wins. A merge fuses
         positions by inverse-square radius weights, ``p = (p_n / r_n^2 + p_o / r_o^2) /
         (1 / r_n^2 + 1 / r_o^2)`` with ``r_n = sqrt(r_node^2 + r_drift^2)`` and ``r_o = r_obs``,
         sets the node radius to ``(r_n^-2 + r_o^-2)^-1/2`` (not below r_0), adds openings it had
@@ -463,7 +468,7 @@ class JunctionGraph:
         door_dir = h if door_candidate and h not in signature else None
 
         mc = self.config.merge
-        best: tuple[int, float, str, float] | None = None
+        best: tuple[bool, int, float, str, float] | None = None
         nearest = (math.inf, self._obs_radius(d))  # (distance, gate) of the nearest node
         for n, nd in self.graph.nodes(data=True):
             gate = self._gate(d, nd)
@@ -472,17 +477,18 @@ class JunctionGraph:
             if dist > gate:
                 continue
             mismatch = _mismatch(signature, nd["openings"], door_dir)
-            if mismatch > mc.signature_tolerance:
+            same_place = dist <= mc.same_place_m  # two decision points cannot be this close
+            if mismatch > mc.signature_tolerance and not same_place:
                 continue
-            score = (mismatch, dist / gate, n, gate)
-            if best is None or score[:2] < best[:2]:
+            score = (not same_place, mismatch, dist / gate, n, gate)
+            if best is None or score[:3] < best[:3]:
                 best = score
 
         if best is None:
             node = self._new_node(px, py, junction.kind, d)
             created, gate = True, nearest[1]
         else:
-            node, created, gate = best[2], False, best[3]
+            node, created, gate = best[3], False, best[4]
             self._fuse(node, px, py, junction.kind, d)
         recs = self.openings(node)
         for direction in sorted(signature, key=lambda dd: dd.quarter):  # canonical order
