@@ -3,6 +3,7 @@ routes, persistence and drawing, on hand-built observations."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -108,7 +109,9 @@ def test_two_missing_openings_make_another_node():
 
 
 def test_the_same_place_is_the_same_node_whatever_the_openings():
-    g = JunctionGraph()
+    c = load_graph_config()
+    g = JunctionGraph(dataclasses.replace(c, merge=dataclasses.replace(c.merge,
+                                                                       same_place_m=0.25)))
     first = g.observe((0, 0, 0), junction(d=1.0, kind=JunctionKind.DEAD_END)).node
     again = g.observe((0.1, 0, 0), junction(L, R, F, d=0.95))         # 5 cm away
     assert again.node == first and set(g.openings(first)) == {N, S, E, W}

@@ -14,8 +14,8 @@ merge:
   range_fraction: 0.05      # a junction seen far ahead is placed less precisely [m/m]
   radius_max_m: 1.20        # never merge farther than this: neighbouring junctions are ~1 m apart
   signature_tolerance: 1    # openings an observation may miss (side openings seen from far)
-  same_place_m: 0.25        # closer than this is the same node whatever the openings say:
-                            # decision points are at least a corridor width (0.5 m) apart
+  same_place_m: 0.0         # closer than this is the same node whatever the openings say
+                            # (0: off; 0.25 lost maze_island seed 0 in a full run, 2026-12-13)
 
 draw:
   tick_m: 0.25              # length of the opening ticks drawn around a node [m]
