@@ -62,3 +62,18 @@ def test_no_perception_yet_is_failure():
     b.put(perception=None)
     for leaf in (ExitSeen(), DoorCandidate(), OpeningSeen(), JunctionIs(kinds=["corridor"])):
         assert tick(leaf) == Status.FAILURE
+
+
+def test_way_out_seen_within_its_distance_band():
+    import dataclasses
+
+    from mazebt.bt.leaves.conditions import WayOutSeen
+    from mazebt.vision.perception import WayOut
+
+    b = Board()
+    leaf = WayOutSeen(max_distance=4.0, min_distance=0.7)
+    for dist, expected in ((2.0, Status.SUCCESS), (0.3, Status.FAILURE), (5.0, Status.FAILURE)):
+        b.put(perception=dataclasses.replace(perception(), way_out=WayOut(0.1, dist, 1.0)))
+        assert tick(leaf) == expected
+    b.put(perception=perception())
+    assert tick(leaf) == Status.FAILURE

@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from py_trees.common import Status
 
 from leafkit import Board, corner, perception, scan_corridor, tick
@@ -254,3 +256,20 @@ def test_turn_around_edges_away_from_a_close_wall():
     b.put(scan=scan_corridor(1.0, offset=0.3))  # left wall 0.2 m from the centre
     tick(TurnAround())
     assert b.command.vy < 0.0
+
+
+def test_head_for_way_out_drives_at_the_gap_and_fails_when_it_is_lost():
+    import dataclasses
+
+    from mazebt.bt.leaves.motion import HeadForWayOut
+    from mazebt.vision.perception import WayOut
+
+    b = Board()
+    leaf = HeadForWayOut(speed=0.4)
+    b.put(perception=dataclasses.replace(perception(), way_out=WayOut(0.5, 2.0, 1.0)))
+    assert tick(leaf) == Status.RUNNING
+    c = b.command
+    assert math.atan2(c.vy, c.vx) == pytest.approx(0.5) and c.omega > 0
+    b.put(perception=perception())
+    assert tick(leaf) == Status.FAILURE
+    assert b.command == STOP

@@ -85,6 +85,14 @@ class ExitConfig:
 
 
 @dataclass(frozen=True)
+class WayOutConfig:
+    min_beams: int
+    min_width_m: float
+    max_distance_m: float
+    clear_half_width_m: float
+
+
+@dataclass(frozen=True)
 class CentringConfig:
     window_m: tuple[float, float]
     band_m: float
@@ -115,12 +123,14 @@ class VisionConfig:
     exit: ExitConfig
     centring: CentringConfig
     landmarks: LandmarkConfig
+    way_out: WayOutConfig
 
 
 SECTIONS = {"scan": ScanConfig, "compass": CompassConfig, "minimap": MinimapConfig,
             "junction": JunctionConfig, "door": DoorConfig, "exit": ExitConfig,
-            "centring": CentringConfig, "landmarks": LandmarkConfig}
-INTEGERS = {"vote_stride", "dropout_neighbours", "min_points", "min_line_points", "max_lines"}
+            "centring": CentringConfig, "landmarks": LandmarkConfig, "way_out": WayOutConfig}
+INTEGERS = {"vote_stride", "dropout_neighbours", "min_points", "min_line_points", "max_lines",
+            "min_beams"}
 RANGES = {"wall_window_m", "window_m"}          # [lo, hi] pairs
 FRACTIONS = {"open_space_free_fraction", "max_fraction", "wall_seen_fraction"}
 SIGNED = {"mouth_offset_m"}

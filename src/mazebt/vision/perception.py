@@ -80,6 +80,21 @@ class WallLine:
     sigma_p: float = 0.01
 
 
+@dataclass(frozen=True)
+class WayOut:
+    """A framed gap of no returns: the laser looks out of the maze through it.
+
+    Args:
+        bearing_rad: direction of the gap's mouth (its midpoint) in the robot frame [rad].
+        distance_m: distance to the mouth's midpoint [m].
+        width_m: width of the mouth [m].
+    """
+
+    bearing_rad: float
+    distance_m: float
+    width_m: float
+
+
 class Quality(str, enum.Enum):
     """Flags saying which parts of a perception are not to be trusted."""
 
@@ -107,6 +122,7 @@ class Perception:
         minimap_cell_m: its cell size [m].
         wall_left_m, wall_right_m: lateral distances from the robot to the corridor's left and
             right walls (the seed's a1, a2; None where no wall was found) [m].
+        way_out: a gap through which the laser sees out of the maze, or None.
     """
 
     stamp: float
@@ -121,6 +137,7 @@ class Perception:
     minimap_cell_m: float = 0.05
     wall_left_m: float | None = None
     wall_right_m: float | None = None
+    way_out: WayOut | None = None
 
     def to_json(self) -> dict:
         """The record as JSON-ready data (the ``mazebt perceive`` output)."""
@@ -143,4 +160,7 @@ class Perception:
             "min_range_m": self.min_range_m if np.isfinite(self.min_range_m) else None,
             "wall_left_m": self.wall_left_m,
             "wall_right_m": self.wall_right_m,
+            "way_out": None if self.way_out is None else {
+                "bearing_rad": self.way_out.bearing_rad, "distance_m": self.way_out.distance_m,
+                "width_m": self.way_out.width_m},
         }

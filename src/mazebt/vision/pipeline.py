@@ -2,7 +2,8 @@
 
 1. beams and points (dropouts filled), 2. compass e_z, 3. world-aligned minimap,
 4. junction analysis (walls, openings, front, dead end, open space, door), 5. centring e_y,
-6. exit, 7. wall landmarks. The supervisor calls this once per 10 Hz tick.
+6. exit, 7. wall landmarks, 8. a way out seen (a framed gap of no returns). The supervisor
+calls this once per 10 Hz tick.
 Degenerate scans (no valid beam, NaN or inf everywhere, too few points) give quality flags and a
 conservative record, never an exception.
 """
@@ -17,6 +18,7 @@ from mazebt.robot.messages import LaserScan
 from mazebt.vision.centring import centre_error, is_exit
 from mazebt.vision.compass import CompassResult, coarse_angle, compass, refine_angle, trust_points
 from mazebt.vision.config import VisionConfig, load_vision_config
+from mazebt.vision.gaps import way_out
 from mazebt.vision.junctions import Analysis, analyse
 from mazebt.vision.landmarks import extract, from_fits, hough_fits
 from mazebt.vision.minimap import Minimap, build_minimap
@@ -88,5 +90,6 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
     if e_y is None:
         flags.add(Quality.NO_CORRIDOR)
     p = Perception(scan.stamp, e_z, e_y, an.junction, an.door_candidate, lines,
-                   frozenset(flags), min_range, mm.grid, mm.cell, an.wall_left, an.wall_right)
+                   frozenset(flags), min_range, mm.grid, mm.cell, an.wall_left, an.wall_right,
+                   way_out(beams, cfg.way_out))
     return p, mm, an

@@ -87,3 +87,9 @@ landmarks:
   merge_m: 0.04             # ... offset are merged
   hough_gap_m: 0.20         # hough: gaps longer than this split a line into walls
   max_lines: 16
+
+way_out:                    # a framed run of beams with no return: the laser looks out of the maze
+  min_beams: 12             # shorter runs are dropouts, not openings
+  min_width_m: 0.5          # the mouth must be wide enough for the robot (0.4 m) with room
+  max_distance_m: 6.0       # farther mouths are ignored (seen past too much unknown maze)
+  clear_half_width_m: 0.25  # the straight way to the mouth must be free this far each side [m]

@@ -102,3 +102,19 @@ class TooClose(_PerceptionCondition):
 
     def holds(self, perception: Perception) -> bool:
         return perception.min_range_m < self.p.distance
+
+
+@register
+class WayOutSeen(_PerceptionCondition):
+    """The laser looks out of the maze through a gap between ``min_distance`` and ``max_distance``."""
+
+    TYPE = "way_out_seen"
+    PARAMS = (
+        Param("max_distance", float, 4.0, "only gaps this close count [m]", minimum=0.0),
+        Param("min_distance", float, 0.7, "nearer gaps are left to the maze skills, which turn "
+              "into them cleanly [m]", minimum=0.0),
+    )
+
+    def holds(self, perception: Perception) -> bool:
+        w = perception.way_out
+        return w is not None and self.p.min_distance <= w.distance_m <= self.p.max_distance

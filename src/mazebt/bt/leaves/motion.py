@@ -301,6 +301,33 @@ class LeaveExit(_MotionSkill):
 
 
 @register
+class HeadForWayOut(_MotionSkill):
+    """Drive toward the gap the laser sees out of the maze through, facing it.
+
+    RUNNING while the gap is seen (the run ends in the exit); FAILURE when it is lost.
+    """
+
+    TYPE = "head_for_way_out"
+    PARAMS = (Param("speed", float, 0.45, "speed toward the gap [m/s]", minimum=0.0),)
+
+    def update(self) -> Status:
+        perception, robot = self.get("perception"), self.robot
+        if perception is None or robot is None or perception.way_out is None:
+            self.set("command", STOP)
+            self.feedback_message = "no way out in sight"
+            return Status.FAILURE
+        w = perception.way_out
+        # Translate straight at the mouth (holonomic), turn to face it, slower while far off.
+        v = self.p.speed * max(0.3, math.cos(w.bearing_rad))
+        k = robot.gains.get("k_z", 1.0)
+        omega = max(-robot.limits.omega_max, min(robot.limits.omega_max, k * w.bearing_rad))
+        self.set("command", BaseReference(v * math.cos(w.bearing_rad), v * math.sin(w.bearing_rad),
+                                          omega))
+        self.feedback_message = f"gap {w.width_m:.2f} m wide, {w.distance_m:.2f} m away"
+        return Status.RUNNING
+
+
+@register
 class SafetyGuard(Leaf):
     """Scale the skill's command so the footprint's predicted sweep never touches a wall.
 
