@@ -8,10 +8,10 @@ range (dead ends, door candidates and the exit marked without driving in), feeds
 (corridor lengths plus door waits, as driving-distance equivalents) over the oracle's, the
 shortest start-to-exit path in the true maze.
 
-Maze model: an n x n grid of 1 m cells; a random spanning tree (Kruskal on random weights) plus a fraction of the
-remaining walls removed (loops); the exit one cell outside a random boundary cell; the start a
-random cell (or a corner). Junction nodes are the cells that are not straight corridor pieces. With ``--door``
-a door closes a corridor that the exit cannot be reached without (a bridge on the shortest path),
+Maze model: an n x n grid of 1 m cells; a random spanning tree (Kruskal on random weights) plus
+a fraction of the remaining walls removed (loops); the exit one cell outside a boundary cell;
+the start a corner or a random cell (``--layout``). Junction nodes are the cells that are not
+straight corridor pieces. With ``--door`` a door closes a corridor that the exit cannot be reached without (a bridge on the shortest path),
 one cell from its start-side end, so it looks like a short dead end (a door candidate); real
 dead ends up to ``door_depth`` deep look the same. A door request costs ``door_wait`` metres
 whether or not the door opens; the real door opens.
@@ -333,7 +333,8 @@ def main(argv=None) -> int:
     import os
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {os.cpu_count()} cores, "
           f"{cpu}; Python {platform.python_version()}; loops {args.loops}, "
-          f"door {args.door}, layout {args.layout}, {args.mazes} mazes per size; {time.perf_counter() - t0:.0f} s")
+          f"door {args.door}, layout {args.layout}, {args.mazes} mazes per size; "
+          f"{time.perf_counter() - t0:.0f} s")
     print(_table(res, args.mazes))
     return 0
 
