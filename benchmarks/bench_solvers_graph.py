@@ -11,10 +11,10 @@ shortest start-to-exit path in the true maze.
 Maze model: an n x n grid of 1 m cells; a random spanning tree (Kruskal on random weights) plus
 a fraction of the remaining walls removed (loops); the exit one cell outside a boundary cell;
 the start a corner or a random cell (``--layout``). Junction nodes are the cells that are not
-straight corridor pieces. With ``--door`` a door closes a corridor that the exit cannot be reached without (a bridge on the shortest path),
-one cell from its start-side end, so it looks like a short dead end (a door candidate); real
-dead ends up to ``door_depth`` deep look the same. A door request costs ``door_wait`` metres
-whether or not the door opens; the real door opens.
+straight corridor pieces. With ``--door`` a door closes a corridor that the exit cannot be
+reached without (a bridge on the shortest path), one cell from its start-side end, so it looks
+like a short dead end (a door candidate); real dead ends up to DOOR_DEPTH deep look the same. A
+door request costs DOOR_WAIT metres whether or not the door opens; the real door opens.
 
 Run:  /tmp/v/bin/python benchmarks/bench_solvers_graph.py [--sizes 8 16] [--mazes 100]
 """
