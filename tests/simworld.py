@@ -53,11 +53,12 @@ def world(
 
 
 def config(**sections: dict) -> SimConfig:
-    """Simulator settings with noise-free laser unless a ``laser`` section says otherwise.
+    """Simulator settings with a noise-free laser and walls without end caps (the exact
+    geometry of the world file), unless a ``laser`` section says otherwise.
 
     Example: ``config(rules={"idle_limit_s": 2.0})``.
     """
-    over: dict[str, Any] = {"laser": {"noise_sigma": 0.0}}
+    over: dict[str, Any] = {"laser": {"noise_sigma": 0.0, "wall_thickness_m": 0.0}}
     for key, value in sections.items():
         over[key] = {**over.get(key, {}), **value}
     return load_sim_config(overrides=over)

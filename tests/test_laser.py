@@ -198,8 +198,19 @@ def test_ranges_match_brute_force_among_random_walls(seed):
 
     keep = [s for s in segs if rectangle_clearance(s[None, :], (x, y, th), 0.1, 0.2, 1.0) > 0]
     w = world([[[a, b], [c, e]] for a, b, c, e in keep], start=(x, y, th))
-    sc = sim(w).scan()
+    s = sim(w)
+    sc = s.scan()
     expected = _brute_force_ranges(np.array(keep), x, y, th + sc.angles, SPEC.range_max)
     assert np.array_equal(np.isinf(sc.ranges), np.isinf(expected))
     fin = np.isfinite(expected)
     assert np.max(np.abs(sc.ranges[fin] - expected[fin]), initial=0.0) < 1e-9
+
+
+def test_a_wall_end_seen_head_on_is_visible():
+    """A beam running exactly along a wall hits its end cap, at the end point's distance;
+    without the cap (zero thickness) the wall is invisible end-on."""
+    th = -(SPEC.angle_min + SPEC.angle_increment * 500)  # beam 500 points along world +x
+    w = world([[[1.0, 0.0], [3.0, 0.0]]], start=(0.0, 0.0, th))
+    capped = sim(w, cfg=config(laser={"wall_thickness_m": 0.02})).scan()
+    assert abs(capped.ranges[500] - 1.0) < 1e-9
+    assert np.isinf(sim(w).scan().ranges[500])

@@ -18,6 +18,7 @@ DEFAULT_PATH = Path(str(resources.files("mazebt.simulator") / "sim.yaml"))
 class LaserNoise:
     noise_sigma: float
     dropout_rate: float
+    wall_thickness_m: float
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,8 @@ physics_rate_hz: 30        # integration and collision rate (the course simulato
 laser:
   noise_sigma: 0.01        # Gaussian range noise [m]
   dropout_rate: 0.0        # fraction of beams that read 0 or beyond range_max [0..1]
+  wall_thickness_m: 0.02   # walls in a world file have none; the laser sees their ends as caps
+                           # this wide, so a wall end seen head-on is not invisible [m]
 
 odometry:
   distance_scale_error: 0.0     # odometry distance = (1 + this) * true distance

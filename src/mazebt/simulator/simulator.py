@@ -126,7 +126,18 @@ class Simulator:
             rows = list(self._walls.values())
             rows += [s for d in self.doors.values() if (s := d.current()) is not None]
             self._segs = np.array(rows, dtype=float).reshape(-1, 4)
+            self._laser_segs = with_end_caps(self._segs, self.config.laser.wall_thickness_m)
         return self._segs
+
+    def laser_segments(self) -> np.ndarray:
+        """What the laser sees: the obstacles plus a short cap across each end.
+
+        A wall in the file has no thickness, so a beam running exactly along it (a wall end seen
+        head-on) would pass; real walls are a few centimetres thick, and the caps make a wall's
+        end visible from every side.
+        """
+        self.segments()
+        return self._laser_segs
 
     def door_status(self) -> dict[str, str]:
         return {k: d.status for k, d in self.doors.items()}
@@ -300,7 +311,8 @@ class Simulator:
         spec = self.robot.laser
         inc = spec.angle_increment
         x, y, th = self.pose
-        r = raycast(self.segments(), x, y, th + spec.angle_min, inc, spec.beams, spec.range_max)
+        r = raycast(self.laser_segments(), x, y, th + spec.angle_min, inc, spec.beams,
+                    spec.range_max)
         noise = self.config.laser
         if noise.noise_sigma > 0.0:
             r = r + self.rng.normal(0.0, noise.noise_sigma, spec.beams)
@@ -321,6 +333,16 @@ def _prepared(points) -> Polygon:
     poly = Polygon(points)
     shapely.prepare(poly)
     return poly
+
+
+def with_end_caps(segs: np.ndarray, thickness: float) -> np.ndarray:
+    """``segs`` plus, per segment, two segments of length ``thickness`` across its end points."""
+    if len(segs) == 0 or thickness <= 0.0:
+        return segs
+    d = segs[:, 2:4] - segs[:, 0:2]
+    n = np.column_stack((-d[:, 1], d[:, 0])) / np.hypot(d[:, 0], d[:, 1])[:, None] * thickness / 2
+    caps = [np.hstack((segs[:, k:k + 2] - n, segs[:, k:k + 2] + n)) for k in (0, 2)]
+    return np.vstack([segs] + caps)
 
 
 def _flat(seg) -> tuple:
