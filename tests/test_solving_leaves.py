@@ -139,9 +139,9 @@ def test_record_creates_a_node_ahead_with_its_world_openings():
     node = b.read("current_node")
     assert len(g) == 1 and node in g
     assert g.position(node) == pytest.approx((0.5, 0.0))
-    # Facing east: left is north, front east. No departure yet (the start): the way behind may
-    # be a wall, so it is not an opening.
-    assert set(g.openings(node)) == {N, E}
+    # Facing east: left is north, front east. At the start the laser has not looked behind, so
+    # the way behind (west) is a way to try as well.
+    assert set(g.openings(node)) == {N, E, W}
     assert all(r.state is S.UNEXPLORED for r in g.openings(node).values())
     assert g.kind(node) is K.JUNCTION
 
@@ -469,3 +469,27 @@ def test_decide_does_not_depend_on_the_order_openings_were_recorded(solver):
         assert tick(Decide(solver=solver)) == Status.SUCCESS
         chosen.append(b.read("decision").direction)
     assert chosen[0] is chosen[1]
+
+
+
+def test_record_at_the_node_closes_openings_the_laser_sees_closed():
+    """Standing at a known node, a recorded opening the scan shows closed becomes a dead end."""
+    g = JunctionGraph()
+    n0 = g.add_node(0.0, 0.0, K.JUNCTION, [E, N, W])
+    b = World(g)
+    b.set(current_node=None)
+    # Back at n0 heading west: only the right (north) is open; west (ahead) is a wall.
+    b.set(pose=(0.0, 0.0, math.pi))
+    b.put(perception=junction(K.JUNCTION, (Opening.RIGHT,), 0.0))
+    assert tick(RecordJunction()) == Status.SUCCESS
+    assert b.read("current_node") == n0
+    assert g.opening(n0, W).state is S.DEAD_END
+    assert g.opening(n0, N).state is S.UNEXPLORED
+    # Seen from 1 m away the same scan closes nothing (the node may lie beyond what it shows).
+    g2 = JunctionGraph()
+    m0 = g2.add_node(-1.0, 0.0, K.JUNCTION, [E, N, W])
+    b2 = World(g2)
+    b2.set(pose=(0.0, 0.0, math.pi))
+    b2.put(perception=junction(K.JUNCTION, (Opening.RIGHT,), 1.0))
+    tick(RecordJunction())
+    assert g2.opening(m0, W).state is S.UNEXPLORED

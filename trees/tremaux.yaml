@@ -3,7 +3,9 @@ description: >
   Trémaux. The task and the safety guard run side by side. The task, by priority: leave
   once outside the maze; at a new decision point record it in the junction graph, let the solver
   decide and carry the decision out (turn round, try a door, or turn into an opening); else
-  follow the corridor, and when it is blocked mark it and turn back.
+  follow the corridor, and when it is blocked mark it and turn back. Once the laser sees out
+  of the maze through a gap, the robot heads straight for it; when the solver finds no way
+  out, the robot stops and the run ends as no_exit.
 tree:
   parallel: {name: Pico, policy: success_on_one}
   children:
@@ -20,7 +22,24 @@ subtrees:
             name: Outside
           - leaf: leave_exit
             name: DriveOut
+      - sequence: {name: GoForTheWayOut, memory: false}
+        children:
+          - leaf: way_out_seen
+            name: WayOutSeen
+            params: {max_distance: 4.0}
+          - leaf: head_for_way_out
+            name: HeadForIt
       - subtree: decide_at_junction
+      - sequence: {name: NoWayOut, memory: true}
+        children:
+          - leaf: decision_is
+            name: SolverGaveUp
+            params: {action: no_way_out}
+          - leaf: stop
+            name: StopForGood
+          - leaf: end_run
+            name: NoExit
+            params: {reason: no_exit}
       - subtree: drive_on
 
   decide_at_junction:

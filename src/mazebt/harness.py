@@ -122,7 +122,9 @@ def run(
         error = "".join(traceback.format_exception(exc))
         log = supervisor.log
     wall = time.perf_counter() - wall_start
-    outcome = "error" if error else (sim.outcome or "timeout")
+    # The course's outcomes come from the simulator; a tree that ended the attempt itself
+    # (no way out) is "no_exit".
+    outcome = "error" if error else (sim.outcome or log.finished or "timeout")
     summary = _summary(w, world_path, tree_path, seed, sim, log, outcome, wall, robot_config,
                        sim_config)
     if error:

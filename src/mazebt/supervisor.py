@@ -59,6 +59,7 @@ class SupervisorLog:
     changes: list[StatusChange] = field(default_factory=list)
     snapshots: list[tuple[int, float, str, str]] = field(default_factory=list)  # tick, t, active, text
     door_requests: int = 0
+    finished: str | None = None  # why the tree ended the run itself (``task_done``), if it did
 
     def tick_ms(self) -> np.ndarray:
         return np.array([t.ms["total"] for t in self.ticks]) if self.ticks else np.zeros(1)
@@ -104,7 +105,7 @@ class Supervisor:
                              "the walls; put one in a parallel beside the task (see trees/corridor.yaml)")
         self.bb = py_trees.blackboard.Client(name="Supervisor")
         for key in (keys.PERCEPTION, keys.ODOMETRY, keys.SCAN, keys.TIME, keys.ROBOT_CONFIG,
-                    keys.MOTION_CONFIG, keys.COMMAND, keys.DOOR_REQUEST):
+                    keys.MOTION_CONFIG, keys.COMMAND, keys.DOOR_REQUEST, keys.TASK_DONE):
             self.bb.register_key(key=key.name, access=Access.WRITE, remap_to="/" + key.name)
         self.bb.register_key(key=keys.COMMAND_SAFE.name, access=Access.WRITE,
                              remap_to="/" + keys.COMMAND_SAFE.name)
@@ -113,6 +114,7 @@ class Supervisor:
         self.bb.command = STOP
         self.bb.command_safe = STOP
         self.bb.door_request = False
+        self.bb.task_done = None
         self.log = SupervisorLog()
         self._tracker = display.StatusTracker(root)
         self._active = ""
@@ -156,13 +158,18 @@ class Supervisor:
 
     def run(self, max_ticks: int | None = None, on_tick: Callable[[TickRecord], None] | None = None,
             ) -> SupervisorLog:
-        """Tick at the robot's control rate until the robot is no longer ok (or ``max_ticks``)."""
+        """Tick at the robot's control rate until the robot is no longer ok, a leaf has set
+        ``task_done``, or ``max_ticks``."""
         period = self.robot_config.period
         try:
             while self.robot.ok() and (max_ticks is None or self.count < max_ticks):
                 record = self.tick()
                 if on_tick is not None:
                     on_tick(record)
+                if self.bb.task_done:
+                    # A leaf ended the attempt (e.g. the solver found no way out).
+                    self.log.finished = str(self.bb.task_done)
+                    break
                 self.robot.wait(period)
         finally:
             # Whatever ends the loop (an error, Ctrl-C), a real base would keep driving on

@@ -26,3 +26,5 @@ GRAPH = Key("graph", "the junction graph (semantic world model)", "JunctionGraph
 CURRENT_NODE = Key("current_node", "the graph node the robot last decided at, or None", "str")
 DEPARTURE = Key("departure", "(node, world direction, odometry_m) of the last departure", "tuple")
 DECISION = Key("decision", "the maze solver's last decision", "Decision")
+TASK_DONE = Key("task_done", "set to a reason (e.g. no_exit) to end the attempt; the supervisor "
+                "stops", "str")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
+from mazebt.bt import keys
 from mazebt.bt.leaf import Key, Leaf, Param
 from mazebt.bt.registry import register
 
@@ -136,3 +137,16 @@ class CountTicks(Leaf):
         if self.p.until and count >= self.p.until:
             return Status.SUCCESS
         return Status.RUNNING
+
+
+@register
+class EndRun(Leaf):
+    """End the attempt: the supervisor stops after this tick and reports ``reason``."""
+
+    TYPE = "end_run"
+    WRITES = (keys.TASK_DONE,)
+    PARAMS = (Param("reason", str, "no_exit", "why the run ends (the summary's outcome)"),)
+
+    def update(self) -> Status:
+        self.set("task_done", self.p.reason)
+        return Status.SUCCESS

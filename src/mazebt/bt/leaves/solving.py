@@ -16,8 +16,8 @@ from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.solving.base import SOLVER_NAMES, Action, get_solver, solver_options
-from mazebt.vision.perception import JunctionKind
-from mazebt.world_model.junction_graph import Direction, OpeningState
+from mazebt.vision.perception import JunctionKind, Opening
+from mazebt.world_model.junction_graph import Direction, OpeningState, to_world
 
 _DECISION_KINDS = (JunctionKind.JUNCTION, JunctionKind.DEAD_END, JunctionKind.OPEN_SPACE)
 
@@ -75,6 +75,8 @@ class RecordJunction(Leaf):
     TYPE = "record_junction"
     READS = (keys.PERCEPTION, keys.POSE, keys.GRAPH, keys.ODOMETRY_M, keys.DEPARTURE)
     WRITES = (keys.CURRENT_NODE,)
+    PARAMS = (Param("close_m", float, 0.4, "within this distance of the node, openings the laser "
+                    "sees closed are marked dead ends [m]", minimum=0.0),)
 
     def update(self) -> Status:
         perception, pose, graph = self.get("perception"), self.get("pose"), self.get("graph")
@@ -83,9 +85,23 @@ class RecordJunction(Leaf):
             return Status.FAILURE
         travelled = self.get("odometry_m", 0.0)
         departure = self.get("departure")
-        # The way behind is open only if the robot came along it: at the start it may be a wall.
-        obs = graph.observe(pose, perception.junction, door_candidate=perception.door_candidate,
-                            back_open=departure is not None, odometry_m=travelled)
+        j = perception.junction
+        # Behind the robot is open or unknown (at the start the laser has not looked there):
+        # either way it is a way to try.
+        obs = graph.observe(pose, j, door_candidate=perception.door_candidate,
+                            odometry_m=travelled)
+        if j.distance_m <= self.p.close_m:
+            # Standing at the node the laser sees which of its ways are closed: an opening
+            # recorded earlier (from farther away or from the other side) that is not there
+            # now leads nowhere.
+            heading = Direction.from_angle(pose[2])
+            for rel in (Opening.LEFT, Opening.RIGHT, Opening.FRONT):
+                if rel in j.openings or (rel is Opening.FRONT and perception.door_candidate):
+                    continue
+                direction = to_world(rel, heading)
+                rec = graph.opening(obs.node, direction)
+                if rec is not None and rec.state is OpeningState.UNEXPLORED:
+                    graph.mark(obs.node, direction, OpeningState.DEAD_END)
         if departure is not None:
             node, direction, at_m = departure
             if node in graph and node != obs.node:
