@@ -75,8 +75,8 @@ class RecordJunction(Leaf):
     TYPE = "record_junction"
     READS = (keys.PERCEPTION, keys.POSE, keys.GRAPH, keys.ODOMETRY_M, keys.DEPARTURE)
     WRITES = (keys.CURRENT_NODE,)
-    PARAMS = (Param("close_m", float, 0.4, "within this distance of the node, openings the laser "
-                    "sees closed are marked dead ends [m]", minimum=0.0),)
+    PARAMS = (Param("close_m", float, 0.4, "within this distance of the node, a way ahead the "
+                    "laser sees closed is marked a dead end [m]", minimum=0.0),)
 
     def update(self) -> Status:
         perception, pose, graph = self.get("perception"), self.get("pose"), self.get("graph")
@@ -90,18 +90,15 @@ class RecordJunction(Leaf):
         # either way it is a way to try.
         obs = graph.observe(pose, j, door_candidate=perception.door_candidate,
                             odometry_m=travelled)
-        if j.distance_m <= self.p.close_m:
-            # Standing at the node the laser sees which of its ways are closed: an opening
-            # recorded earlier (from farther away or from the other side) that is not there
-            # now leads nowhere.
-            heading = Direction.from_angle(pose[2])
-            for rel in (Opening.LEFT, Opening.RIGHT, Opening.FRONT):
-                if rel in j.openings or (rel is Opening.FRONT and perception.door_candidate):
-                    continue
-                direction = to_world(rel, heading)
-                rec = graph.opening(obs.node, direction)
-                if rec is not None and rec.state is OpeningState.UNEXPLORED:
-                    graph.mark(obs.node, direction, OpeningState.DEAD_END)
+        if j.distance_m <= self.p.close_m and Opening.FRONT not in j.openings \
+                and not perception.door_candidate:
+            # Standing at the node the laser sees straight ahead reliably: a way recorded
+            # earlier (from farther away or from the other side) that is closed now leads
+            # nowhere. Side openings beside the robot can be missed, so only the front counts.
+            direction = to_world(Opening.FRONT, Direction.from_angle(pose[2]))
+            rec = graph.opening(obs.node, direction)
+            if rec is not None and rec.state is OpeningState.UNEXPLORED:
+                graph.mark(obs.node, direction, OpeningState.DEAD_END)
         if departure is not None:
             node, direction, at_m = departure
             if node in graph and node != obs.node:
