@@ -19,7 +19,8 @@ from mazebt.cli import main
 from mazebt.errors import UserError
 
 AGG_COLUMNS = ["tree", "runs", "success_rate", "outcomes", "time_ratio_median", "time_ratio_p90",
-               "collisions", "door_requests", "tick_ms_mean", "tick_ms_p99_max"]
+               "collisions", "door_requests", "tick_ms_mean", "tick_ms_p99_max",
+               "pose_error_m_max", "odometry_error_m_max"]
 OUT_FILES = ("runs.csv", "runs.md", "summary.csv", "summary.md", "comparison.png")
 
 

@@ -218,7 +218,8 @@ def run_one(spec: RunSpec) -> dict:
 
 COLUMNS = ["run", "world", "tree", "seed", "outcome", "time_s", "oracle_time_s", "time_ratio",
            "distance_m", "collisions", "min_clearance_m", "door_requests", "ticks", "tick_ms_mean",
-           "tick_ms_p99", "wall_s", "error"]
+           "tick_ms_p99", "pose_error_m_max", "heading_error_deg_max", "odometry_error_m_max",
+           "wall_s", "error"]
 
 
 def run_suite(suite: Suite, workers: int | None = None, out: str | Path | None = None,
@@ -263,6 +264,11 @@ def _pct(values: list[float], q: float) -> float | None:
     return round(float(np.percentile(values, q)), 3) if values else None
 
 
+def _max(rows: list[dict], key: str) -> float | None:
+    values = [r[key] for r in rows if r.get(key) is not None]
+    return round(float(max(values)), 4) if values else None
+
+
 def aggregate(rows: list[dict]) -> list[dict]:
     out = []
     for tree in sorted({r["tree"] for r in rows}):
@@ -284,6 +290,8 @@ def aggregate(rows: list[dict]) -> list[dict]:
             "door_requests": sum(int(r.get("door_requests") or 0) for r in rs),
             "tick_ms_mean": round(float(np.mean(ticks)), 3) if ticks else None,
             "tick_ms_p99_max": round(float(np.max(p99)), 3) if p99 else None,
+            "pose_error_m_max": _max(rs, "pose_error_m_max"),
+            "odometry_error_m_max": _max(rs, "odometry_error_m_max"),
         })
     return out
 
