@@ -37,6 +37,19 @@ _MODULES = {"right_hand": "mazebt.solving.right_hand", "tremaux": "mazebt.solvin
             "explorer": "mazebt.solving.explorer"}
 
 
+@dataclass(frozen=True)
+class LocalRuleOptions:
+    """Options of the rules that decide from the current node alone (right_hand, tremaux).
+
+    Args:
+        skip_dead_ends: never enter an opening the laser saw to be a dead end.
+        take_seen_exit: take an opening at this node through which the exit is visible.
+    """
+
+    skip_dead_ends: bool
+    take_seen_exit: bool
+
+
 class Action(str, enum.Enum):
     GO = "go"                    # drive out through ``direction`` (front, left or right)
     TURN_AROUND = "turn_around"  # ``direction`` is behind the robot: turn round, then drive

@@ -17,25 +17,14 @@ heading h through the entrance e = opposite(h):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from mazebt.solving.base import Decision, at_exit, right_hand_order, usable
+from mazebt.solving.base import Decision, LocalRuleOptions, at_exit, right_hand_order, usable
 from mazebt.world_model.junction_graph import Direction, JunctionGraph, OpeningState, as_direction
 
 NAME = "tremaux"
 
 
-@dataclass(frozen=True)
-class Options:
-    """See ``solving.yaml``.
-
-    Args:
-        skip_dead_ends: never enter an opening the laser saw to be a dead end.
-        take_seen_exit: take an opening at this node through which the exit is visible.
-    """
-
-    skip_dead_ends: bool
-    take_seen_exit: bool
+# The local rules share their options (``solving.yaml``).
+Options = LocalRuleOptions
 
 
 def decide(graph: JunctionGraph, node: str, heading: Direction | float,
