@@ -336,13 +336,22 @@ def _prepared(points) -> Polygon:
 
 
 def with_end_caps(segs: np.ndarray, thickness: float) -> np.ndarray:
-    """``segs`` plus, per segment, two segments of length ``thickness`` across its end points."""
+    """``segs`` plus a segment of length ``thickness`` across every free end point.
+
+    An end shared with another segment (a corner, a T) needs no cap: the other wall closes it.
+    """
     if len(segs) == 0 or thickness <= 0.0:
         return segs
-    d = segs[:, 2:4] - segs[:, 0:2]
+    ends = np.vstack((segs[:, 0:2], segs[:, 2:4]))
+    keys = np.round(ends / 1e-6).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    free = counts[inverse.reshape(-1)] == 1
+    if not free.any():
+        return segs
+    d = np.vstack((segs[:, 2:4] - segs[:, 0:2],) * 2)[free]
     n = np.column_stack((-d[:, 1], d[:, 0])) / np.hypot(d[:, 0], d[:, 1])[:, None] * thickness / 2
-    caps = [np.hstack((segs[:, k:k + 2] - n, segs[:, k:k + 2] + n)) for k in (0, 2)]
-    return np.vstack([segs] + caps)
+    p = ends[free]
+    return np.vstack((segs, np.hstack((p - n, p + n))))
 
 
 def _flat(seg) -> tuple:
