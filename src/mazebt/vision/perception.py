@@ -123,6 +123,8 @@ class Perception:
         wall_left_m, wall_right_m: lateral distances from the robot to the corridor's left and
             right walls (the seed's a1, a2; None where no wall was found) [m].
         way_out: a gap through which the laser sees out of the maze, or None.
+        points: the scan's valid returns as ``(N, 2)`` points in the robot frame (read-only),
+            so the skills that need raw geometry (the safety guard) do not recompute them.
     """
 
     stamp: float
@@ -138,6 +140,7 @@ class Perception:
     wall_left_m: float | None = None
     wall_right_m: float | None = None
     way_out: WayOut | None = None
+    points: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     def to_json(self) -> dict:
         """The record as JSON-ready data (the ``mazebt perceive`` output)."""

@@ -91,5 +91,11 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
         flags.add(Quality.NO_CORRIDOR)
     p = Perception(scan.stamp, e_z, e_y, an.junction, an.door_candidate, lines,
                    frozenset(flags), min_range, mm.grid, mm.cell, an.wall_left, an.wall_right,
-                   way_out(beams, cfg.way_out))
+                   way_out(beams, cfg.way_out), _points(beams))
     return p, mm, an
+
+
+def _points(beams: Beams) -> np.ndarray:
+    pts = np.column_stack((beams.x, beams.y))
+    pts.setflags(write=False)
+    return pts

@@ -24,7 +24,10 @@ from mazebt.world_model.frames import LocalFrame
 from mazebt.world_model.motion_model import wrap_angle
 
 
-def _points(scan):
+def _points(scan, perception=None):
+    """The scan's valid returns (robot frame): vision's, when it has computed them already."""
+    if perception is not None and perception.points is not None:
+        return perception.points
     return scan_points(scan.ranges, scan.angles, scan.valid) if scan is not None else None
 
 
@@ -81,7 +84,7 @@ class FollowCorridor(_MotionSkill):
                 and j.distance_m <= self.p.until_distance:
             self.feedback_message = f"{j.kind.value} reached"
             return Status.SUCCESS
-        front = front_distance(_points(scan), robot.footprint.width / 2 + 0.02)
+        front = front_distance(_points(scan, perception), robot.footprint.width / 2 + 0.02)
         cmd = follow_corridor(perception.misalignment_rad, perception.centre_error_m, front,
                               motion.corridor, robot.gains.get("k_y", 1.0),
                               robot.gains.get("k_z", 1.0), robot.limits, self.p.speed)
@@ -115,7 +118,7 @@ class ApproachWall(_MotionSkill):
         if perception is None or scan is None or robot is None or motion is None:
             self.set("command", STOP)
             return Status.RUNNING
-        front = front_distance(_points(scan), robot.footprint.width / 2)
+        front = front_distance(_points(scan, perception), robot.footprint.width / 2)
         gap = front - robot.footprint.length / 2
         if gap <= self.p.distance:
             self.set("command", STOP)
@@ -234,18 +237,18 @@ class TurnAround(_MotionSkill):
             omega = math.copysign(0.3, err)
         # Turning the 0.2 x 0.4 m body needs its half-diagonal clear all round: edge away from
         # walls closer than that (a repulsion from the laser points) while turning.
-        vx, vy = _away_from_walls(self.get("scan"), robot.footprint, motion.turn_around.clearance)
+        vx, vy = _away_from_walls(_points(self.get("scan"), self.get("perception")),
+                                  robot.footprint, motion.turn_around.clearance)
         self.set("command", BaseReference(vx, vy, omega))
         self.feedback_message = f"{math.degrees(err):.0f} deg to go"
         return Status.RUNNING
 
 
-def _away_from_walls(scan, footprint, clearance: float, gain: float = 1.5) -> tuple[float, float]:
+def _away_from_walls(pts, footprint, clearance: float, gain: float = 1.5) -> tuple[float, float]:
     """A small velocity pushing the robot centre away from points nearer than the half-diagonal
     plus ``clearance`` (sum of the shortfalls along each point's direction, times ``gain``)."""
-    if scan is None:
+    if pts is None:
         return 0.0, 0.0
-    pts = _points(scan)
     need = math.hypot(footprint.length / 2, footprint.width / 2) + clearance
     d = np.hypot(pts[:, 0], pts[:, 1])
     close = (d < need) & (d > 1e-6)
@@ -351,6 +354,7 @@ class SafetyGuard(Leaf):
         if scan is None or robot is None or motion is None:
             self.set("command_safe", STOP)
             return Status.RUNNING
+        # From the raw scan, not vision's record: the last line of defence depends on nothing else.
         points = _points(scan)
         if odom is not None:
             points = self._memory.update(scan.stamp, points, (odom.x, odom.y, odom.a),
