@@ -266,7 +266,8 @@ def draw_run(result: RunResult, world, path: Path) -> Path:
         tr = result.trajectory
         if len(tr):
             sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=4, cmap="viridis", zorder=5)
-            fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.7)
+            fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.5, orientation="horizontal",
+                         pad=0.16, aspect=40)
         if result.wall_map is not None and len(result.wall_map):
             t = result.map_to_world
             for k, (a, b) in enumerate(result.wall_map.segments()):
