@@ -8,7 +8,7 @@ corridor:
   max_misalignment: 0.35  # above this |e_z| [rad] drive slowly and mostly rotate
 
 turn:
-  speed: 0.45             # path speed through a turn [m/s]
+  speed: 0.5              # path speed through a turn [m/s]
   depth: 0.45             # how far past the side corridor's mouth the turn ends [m]
   min_radius: 0.15        # smallest arc radius [m]
   done_tolerance: 0.05    # position error that counts as arrived [m]
