@@ -22,5 +22,6 @@ turn_around:
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]
-  horizon: 0.6            # look-ahead of the predicted sweep [s]
+  horizon: 0.45           # look-ahead of the predicted sweep [s]: 0.225 m at 0.5 m/s, more than the
+                          # 0.125 m braking distance at 1 m/s^2 plus one tick of latency
   steps: 6                # poses checked along the sweep
