@@ -52,3 +52,24 @@ def closest(name: str, known: Iterable[str]) -> str:
 
     match = difflib.get_close_matches(name, list(known), n=3, cutoff=0.5)
     return f" (did you mean {', '.join(repr(m) for m in match)}?)" if match else ""
+
+
+def read_text(path, kind: str, missing: str = "no such file") -> str:
+    """A user's text file, or a :class:`UserError` saying why it cannot be read.
+
+    Args:
+        path: the file.
+        kind: the expected kind of file, for a folder given instead (``YAML``, ``CSV``).
+        missing: the message for a file that does not exist.
+    """
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserError(Problem(str(path), "", missing)) from None
+    except IsADirectoryError:
+        raise UserError(Problem(str(path), "", f"is a folder, expected a {kind} file")) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(Problem(str(path), "", f"cannot read: {exc}")) from None

@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from mazebt.errors import Problem, UserError
+from mazebt.errors import Problem, UserError, read_text
 
 KeyPath = tuple
 
@@ -84,13 +84,4 @@ def loads(text: str, name: str = "<string>") -> tuple[Any, Source]:
 
 def load(path: str | Path) -> tuple[Any, Source]:
     """Read and parse a YAML file; a missing or unreadable file is a :class:`UserError`."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(Problem(str(path), "", "no such file")) from None
-    except IsADirectoryError:
-        raise UserError(Problem(str(path), "", "is a folder, expected a YAML file")) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(Problem(str(path), "", f"cannot read: {exc}")) from None
-    return loads(text, str(path))
+    return loads(read_text(path, "YAML"), str(Path(path)))

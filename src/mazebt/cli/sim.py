@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from mazebt.cli.args import seed
-from mazebt.errors import Problem, UserError
+from mazebt.errors import Problem, UserError, read_text
 
 COLUMNS = ("t", "vx", "vy", "omega", "door")
 TIME_TOL = 1e-9  # [s] a row due at t is applied at the physics instant that reaches t
@@ -107,16 +107,7 @@ def read_schedule(path: str | Path) -> list[Row]:
     Raises:
         UserError: every problem, each with file, line and column.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(Problem(str(path), "", "no such schedule file")) from None
-    except IsADirectoryError:
-        raise UserError(Problem(str(path), "", "is a folder, expected a CSV file")) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(Problem(str(path), "", f"cannot read: {exc}")) from None
-    return parse_schedule(text, str(path))
+    return parse_schedule(read_text(path, "CSV", "no such schedule file"), str(Path(path)))
 
 
 def parse_schedule(text: str, name: str = "<schedule>") -> list[Row]:

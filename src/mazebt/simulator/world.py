@@ -28,6 +28,7 @@ from shapely.geometry import LineString, Polygon
 
 from mazebt import yamlsource
 from mazebt.robot.config import Footprint, load_robot_config
+from mazebt.errors import closest
 from mazebt.validate import Checker
 
 Point = tuple[float, float]
@@ -252,8 +253,6 @@ def parse_world(
                     continue
                 if ids.get(r) != kind:
                     known = [k for k, v in ids.items() if v == kind]
-                    from mazebt.errors import closest
-
                     c.fail(p + (key, j), f"unknown {kind} id '{r}'{closest(r, known)}"
                            + ("" if known else f" (no {kind} has an id)"))
                 names.append(r)
