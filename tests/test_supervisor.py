@@ -84,9 +84,9 @@ class FakeWorldModel:
         self.events = events
         self.calls: list[tuple] = []
 
-    def update(self, perception, odometry) -> None:
+    def update(self, perception, odometry, scan) -> None:
         self.events.append("world_model")
-        self.calls.append((perception, odometry))
+        self.calls.append((perception, odometry, scan))
 
 
 class Recorder(Leaf):
@@ -189,7 +189,7 @@ def test_the_tree_sees_this_ticks_inputs():
         assert p is percepts[k][1]
         assert odom == Odometry(0.1 * k, 0.0, 0.0, pytest.approx(k * PERIOD))
         assert t == pytest.approx(k * PERIOD)
-        assert wm.calls[k] == (percepts[k][1], odom)
+        assert wm.calls[k] == (percepts[k][1], odom, robot.scans[0])
 
 
 def test_it_sends_command_safe_not_command():

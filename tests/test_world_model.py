@@ -26,12 +26,16 @@ from mazebt.vision.perception import Quality
 from mazebt.world_model.junction_graph import JunctionGraph
 from mazebt.world_model.model import (WORLD_ANGLE, WorldModel, WorldModelConfig,
                                       load_world_model_config, snap)
-from mazebt.world_model.model import WorldModelConfig
+
+
+def _config(**changes) -> WorldModelConfig:
+    """The packaged world-model settings with some changed."""
+    return dataclasses.replace(load_world_model_config(), **changes)
 
 
 def compass_model():
     """The world model without localisation: compass-held dead reckoning only."""
-    return WorldModel(WorldModelConfig(localisation=False, compass_gain=1.0, fix_sigma_m=0.05))
+    return WorldModel(_config(localisation=False, compass_gain=1.0, fix_sigma_m=0.05))
 
 
 Q = math.pi / 2
@@ -44,7 +48,7 @@ def off_grid(a: float) -> float:
 
 def compass_model(gain: float = 1.0) -> WorldModel:
     """The world model without localisation: compass-held dead reckoning."""
-    return WorldModel(WorldModelConfig(localisation=False, compass_gain=gain, fix_sigma_m=0.05))
+    return WorldModel(_config(localisation=False, compass_gain=gain, fix_sigma_m=0.05))
 
 
 def reader() -> py_trees.blackboard.Client:
@@ -268,7 +272,7 @@ def test_a_localiser_gives_the_published_pose():
 @pytest.mark.parametrize("sigma,fix", [(0.02, True), (0.5, False)])
 def test_a_confident_estimate_is_a_fix_for_the_junction_graph(sigma, fix):
     loc = FakeLocaliser(sigma=sigma)
-    wm = WorldModel(WorldModelConfig(True, 1.0, 0.05), localiser=loc)
+    wm = WorldModel(_config(localisation=True, compass_gain=1.0, fix_sigma_m=0.05), localiser=loc)
     drive(wm, [Odometry(0, 0, 0, 0), Odometry(2.0, 0, 0, 1)], e_z=0.0)
     # After a fix the graph's drift allowance restarts from the current path length.
     assert (wm.graph._fix_m == pytest.approx(2.0)) is fix

@@ -1,12 +1,14 @@
-# The default tree: find the exit of an unknown maze (Task-Skill-Motion, after the 2015 design).
-# trees/wall_follower.yaml is the same tree with the right-hand rule as its solver.
+# The default tree: find the exit of an unknown maze (Task-Skill-Motion, after the 2015 design)
+# with the time-minimising frontier solver on the occupancy grid. The junction-graph trees
+# (junction_explorer.yaml, wall_follower.yaml, tremaux.yaml) are the baselines it is measured
+# against.
 description: >
   Maze solving. The task and the safety guard run side by side. The task, by priority: leave
-  once outside the maze; at a new decision point record it in the junction graph, let the solver
-  decide and carry the decision out (turn round, try a door, or turn into an opening); else
-  follow the corridor, and when it is blocked mark it and turn back. Once the laser sees out
-  of the maze through a gap, the robot heads straight for it; when the solver finds no way
-  out, the robot stops and the run ends as no_exit.
+  once outside the maze; head for a gap the laser sees out of the maze through; else explore:
+  drive to the cheapest frontier of what the laser has seen (dead ends it has seen to the end
+  leave none), or to a door candidate when that is cheaper, and there stand still, ask, wait
+  and note whether it opened. When nothing is left to explore the robot stops and the run ends
+  as no_exit.
 tree:
   parallel: {name: Pico, policy: success_on_one}
   children:
@@ -30,79 +32,34 @@ subtrees:
             params: {max_distance: 4.0}
           - leaf: head_for_way_out
             name: HeadForIt
-      - subtree: decide_at_junction
+      - sequence: {name: ExploreAndTryDoors, memory: true}
+        children:
+          - leaf: explore
+            name: Explore
+          - subtree: try_door
       - sequence: {name: NoWayOut, memory: true}
         children:
-          - leaf: decision_is
-            name: SolverGaveUp
-            params: {action: no_way_out}
           - leaf: stop
             name: StopForGood
           - leaf: end_run
             name: NoExit
             params: {reason: no_exit}
-      - subtree: drive_on
-
-  decide_at_junction:
-    sequence: {name: AtDecisionPoint, memory: true}
-    children:
-      - leaf: new_decision_point
-        name: NewDecisionPoint
-      - leaf: record_junction
-        name: RecordInGraph
-      - leaf: decide
-        name: Solve
-        params: {solver: explorer}
-      - selector: {name: CarryOut, memory: true}
-        children:
-          - sequence: {name: TurnBack, memory: true}
-            children:
-              - leaf: decision_is
-                name: IsTurnAround
-                params: {action: turn_around}
-              - leaf: turn_around
-                name: TurnAround
-          - subtree: try_door
-          - leaf: take_turn
-            name: Turn
 
   try_door:
-    sequence: {name: TryDoor, memory: true}
+    selector: {name: OpenOrGiveUp, memory: true}
     children:
-      - leaf: decision_is
-        name: IsDoor
-        params: {action: door}
-      - selector: {name: OpenOrGiveUp, memory: true}
+      - sequence: {name: OpenDoor, memory: true}
         children:
-          - sequence: {name: OpenDoor, memory: true}
-            children:
-              - leaf: approach_wall
-                name: Approach
-                params: {distance: 0.35}
-              - leaf: stop
-                name: StandStill
-              - leaf: request_door
-                name: Ring
-              - leaf: wait_door_open
-                name: WaitOpen
-                params: {timeout: 8.0}
-          - sequence: {name: NoDoor, memory: true}
-            children:
-              - leaf: mark_opening
-                name: MarkDeadEnd
-                params: {state: dead_end}
-              - leaf: turn_around
-                name: TurnAwayFromWall
-
-  drive_on:
-    selector: {name: DriveOn, memory: false}
-    children:
-      - leaf: follow_corridor
-        name: FollowCorridor
-      - sequence: {name: Blocked, memory: true}
-        children:
-          - leaf: mark_opening
-            name: MarkBlocked
-            params: {state: blocked, forget_node: true}
-          - leaf: turn_around
-            name: TurnBackFromBlock
+          - leaf: stop
+            name: StandStill
+          - leaf: request_door
+            name: Ring
+          - leaf: wait_door_open
+            name: WaitOpen
+            params: {timeout: 5.0}
+          - leaf: door_tried
+            name: NoteOpened
+            params: {opened: true}
+      - leaf: door_tried
+        name: NoteNoDoor
+        params: {opened: false}

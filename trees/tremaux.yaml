@@ -1,4 +1,4 @@
-# Trémaux's algorithm in the same task structure as trees/maze.yaml (only the solver differs).
+# Trémaux's algorithm in the same task structure as trees/junction_explorer.yaml (only the solver differs).
 description: >
   Trémaux. The task and the safety guard run side by side. The task, by priority: leave
   once outside the maze; at a new decision point record it in the junction graph, let the solver

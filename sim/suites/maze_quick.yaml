@@ -1,6 +1,6 @@
 # A short maze suite for a quick comparison of the solvers (a few minutes on 2 cores).
 name: maze_quick
-trees: [maze, wall_follower, tremaux]
+trees: [maze, junction_explorer, wall_follower, tremaux]
 seeds: 1
 sim:
   odometry: {distance_scale_error: 0.02, heading_drift_rad_per_m: 0.003}

@@ -20,6 +20,8 @@ requests and compute per tick.
 
 from __future__ import annotations
 
+import dataclasses
+
 import csv
 import json
 import math
@@ -52,6 +54,7 @@ class RunSpec:
     seed: int
     sim: dict = field(default_factory=dict)
     tree_label: str = ""  # how the tables name the tree (its file name, unless two share it)
+    keep: str | None = None  # folder for this run's files (pictures, logs), or None: tables only
 
 
 @dataclass
@@ -205,8 +208,9 @@ def run_one(spec: RunSpec) -> dict:
     t0 = time.perf_counter()
     try:
         world = spec.world if isinstance(spec.world, str) else generate_world(**spec.world)
-        result = run(world, spec.tree, spec.seed, None, sim_config=load_sim_config(overrides=spec.sim),
-                     pictures=False, snapshots=False)
+        result = run(world, spec.tree, spec.seed, spec.keep,
+                     sim_config=load_sim_config(overrides=spec.sim),
+                     pictures=spec.keep is not None, snapshots=False)
         row = dict(result.summary)
     except Exception as exc:  # keep the suite going; the row says what went wrong
         row = {"outcome": "error", "success": False, "error": f"{type(exc).__name__}: {exc}"}
@@ -216,6 +220,12 @@ def run_one(spec: RunSpec) -> dict:
     return row
 
 
+def run_folder(spec: RunSpec) -> str:
+    """The folder name of one run's files: index, world, tree and seed."""
+    tree = spec.tree_label or Path(spec.tree).stem
+    return f"{spec.index:03d}_{spec.world_label}_{tree}_s{spec.seed}"
+
+
 COLUMNS = ["run", "world", "tree", "seed", "outcome", "time_s", "oracle_time_s", "time_ratio",
            "distance_m", "collisions", "min_clearance_m", "door_requests", "ticks", "tick_ms_mean",
            "tick_ms_p99", "pose_error_m_max", "heading_error_deg_max", "odometry_error_m_max",
@@ -223,13 +233,20 @@ COLUMNS = ["run", "world", "tree", "seed", "outcome", "time_s", "oracle_time_s",
 
 
 def run_suite(suite: Suite, workers: int | None = None, out: str | Path | None = None,
-              progress: bool = True) -> tuple[list[dict], list[dict]]:
+              progress: bool = True, keep_runs: bool = False) -> tuple[list[dict], list[dict]]:
     """Run every run of a suite in ``workers`` processes; write tables and a picture to ``out``.
+
+    With ``keep_runs`` each run also writes its own files (summary, trajectory picture, tick log,
+    junction graph) to ``out/runs/NNN_world_tree_sSEED/``.
 
     Returns:
         ``(rows, aggregate)``: one dict per run and one per tree.
     """
     workers = workers or max(1, (os.cpu_count() or 2))
+    if keep_runs and out is not None:
+        suite = dataclasses.replace(suite, runs=[
+            dataclasses.replace(r, keep=str(Path(out) / "runs" / run_folder(r)))
+            for r in suite.runs])
     rows: list[dict] = []
     start = time.perf_counter()
     total = len(suite.runs)

@@ -48,6 +48,7 @@ class RunResult:
     estimate: np.ndarray | None = None         # (N, 3): the robot's pose estimate (map frame)
     wall_map: object = None                    # the localiser's wall map (map frame), if any
     graph: object = None                       # the robot's junction graph (its map frame)
+    occupancy: object = None                   # the robot's occupancy grid (map frame), if any
     map_to_world: tuple[float, float, float] = (0.0, 0.0, 0.0)  # map frame pose in the world
     files: dict[str, Path] = field(default_factory=dict)
 
@@ -132,7 +133,8 @@ def run(
     result = RunResult(summary, np.array(traj).reshape(-1, 4), np.array(odo).reshape(-1, 3), log,
                        graph=world_model.graph, map_to_world=_map_to_world(w, world_model),
                        estimate=np.array(est).reshape(-1, 3),
-                       wall_map=getattr(world_model.localiser, "wall_map", None))
+                       wall_map=getattr(world_model.localiser, "wall_map", None),
+                       occupancy=world_model.occupancy)
     summary.update(_pose_errors(result, w))
     if out is not None:
         result.files = write_run(result, w, root, Path(out), error, pictures)
@@ -263,6 +265,8 @@ def draw_run(result: RunResult, world, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(max(4.5, w * scale) + 1.8, max(3.0, h * scale) + 0.8))
     try:
         draw_world(ax, world)
+        if result.occupancy is not None:
+            _draw_occupancy(ax, result.occupancy, result.map_to_world)
         tr = result.trajectory
         if len(tr):
             sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=4, cmap="viridis", zorder=5)
@@ -287,6 +291,17 @@ def draw_run(result: RunResult, world, path: Path) -> Path:
     finally:
         plt.close(fig)
     return path
+
+
+def _draw_occupancy(ax, grid, pose) -> None:
+    """The occupancy grid (robot's map frame) under everything else, in the world frame."""
+    from matplotlib.transforms import Affine2D
+
+    before = list(ax.images)
+    grid.draw(ax)
+    t = Affine2D().rotate(pose[2]).translate(pose[0], pose[1]) + ax.transData
+    for im in [a for a in ax.images if a not in before]:
+        im.set_transform(t)
 
 
 def _draw_graph(ax, graph, pose) -> None:

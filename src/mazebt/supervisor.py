@@ -75,8 +75,8 @@ class Supervisor:
         robot_config: limits, footprint and gains (default: the packaged robot.yaml).
         motion_config: motion-skill parameters (default: the packaged motion.yaml).
         world_model: optional :class:`~mazebt.world_model.model.WorldModel` (anything with
-            ``update(perception, odometry)``), called in the coordinate step; it publishes the
-            pose estimate and the junction graph.
+            ``update(perception, odometry, scan)``), called in the coordinate step; it publishes the
+            pose estimate, the junction graph and the occupancy grid.
         snapshot: render a tree snapshot (text) whenever the active behaviour changes.
 
     Raises:
@@ -132,7 +132,7 @@ class Supervisor:
         bb.scan, bb.odometry, bb.perception = scan, odom, perception
         bb.time = self.robot.now()
         if self.world_model is not None and perception is not None:
-            self.world_model.update(perception, odom)
+            self.world_model.update(perception, odom, scan)
         t3 = time.perf_counter()
         # The root's own tick generator: py_trees' BehaviourTree would also walk the whole tree
         # for visitors every tick, and this loop has none.

@@ -21,6 +21,10 @@ POSE = Key("pose", "the robot's pose (x, y, a) in the compass-aligned map frame"
 POSE_COVARIANCE = Key("pose_covariance", "3 x 3 covariance of the pose (None without localisation)",
                       "ndarray")
 WALL_MAP = Key("wall_map", "the localiser's map of walls (None without localisation)", "WallMap")
+OCCUPANCY = Key("occupancy", "the occupancy grid in the map frame (None when the world model "
+                "keeps none)", "OccupancyGrid")
+TARGET = Key("target", "where the frontier solver sends the robot (a frontier or a door "
+             "candidate), or None", "Target")
 ODOMETRY_M = Key("odometry_m", "odometry path length so far [m]", "float")
 GRAPH = Key("graph", "the junction graph (semantic world model)", "JunctionGraph")
 CURRENT_NODE = Key("current_node", "the graph node the robot last decided at, or None", "str")

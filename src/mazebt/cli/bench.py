@@ -15,6 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--out", default=None, help="output folder (default out/bench/SUITE)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--keep-runs", action="store_true",
+                   help="also write every run's files (trajectory picture, logs) to OUT/runs/")
     p.set_defaults(func=_bench)
 
 
@@ -27,7 +29,8 @@ def _bench(args: argparse.Namespace) -> int:
     suite = load_suite(resolve_suite(args.suite))
     out = Path(args.out or f"out/bench/{suite.name}")
     print(f"mazebt bench: {suite.name}: {len(suite.runs)} runs", file=sys.stderr)
-    rows, agg = run_suite(suite, args.workers, out, progress=not args.quiet)
+    rows, agg = run_suite(suite, args.workers, out, progress=not args.quiet,
+                          keep_runs=args.keep_runs)
     print(_markdown(agg, list(agg[0]) if agg else ["tree"]))
     print(f"mazebt bench: tables and comparison.png in {out}/", file=sys.stderr)
     return 0

@@ -46,15 +46,26 @@ class SafetyParams:
 
 
 @dataclass(frozen=True)
+class PathParams:
+    speed: float
+    lookahead: float
+    corner_speed: float
+    corner_angle: float
+    decel: float
+    goal_tolerance: float
+
+
+@dataclass(frozen=True)
 class MotionConfig:
     corridor: CorridorParams
     turn: TurnParams
     turn_around: TurnAroundParams
     safety: SafetyParams
+    path: PathParams
 
 
 _SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": TurnAroundParams,
-             "safety": SafetyParams}
+             "safety": SafetyParams, "path": PathParams}
 
 
 def load_motion_config(path: str | Path | None = None) -> MotionConfig:

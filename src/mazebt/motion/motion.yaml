@@ -20,6 +20,14 @@ turn_around:
   tolerance: 0.05         # heading error that counts as done [rad]
   clearance: 0.05         # while turning, edge away from walls nearer than half-diagonal + this [m]
 
+path:                     # following a planned path (the frontier solver's)
+  speed: 0.5              # cruising speed [m/s]
+  lookahead: 0.45         # the carrot: the path point this far ahead is steered at [m]
+  corner_speed: 0.25      # speed where the path turns by corner_angle or more [m/s]
+  corner_angle: 1.5       # [rad]: a right-angle bend
+  decel: 0.6              # planned deceleration toward the goal and into bends [m/s^2]
+  goal_tolerance: 0.10    # within this of the path's end the path is done [m]
+
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]
   horizon: 0.45           # look-ahead of the predicted sweep [s]: 0.225 m at 0.5 m/s, more than the

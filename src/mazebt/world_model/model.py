@@ -26,11 +26,15 @@ from py_trees.common import Access
 from mazebt import yamlsource
 from mazebt.bt import keys
 from mazebt.validate import Checker
-from mazebt.robot.messages import Odometry
+from mazebt.robot.messages import LaserScan, Odometry
 from mazebt.vision.perception import Perception, Quality
-from mazebt.world_model.junction_graph import GraphConfig, JunctionGraph
+from mazebt.vision.perception import JunctionKind
+from mazebt.world_model.junction_graph import Direction, GraphConfig, JunctionGraph, OpeningState
 from mazebt.world_model.localisation import Localiser
 from mazebt.world_model.motion_model import wrap_angle
+from mazebt.world_model.occupancy import OccupancyGrid
+from mazebt.world_model.pockets import find_pockets
+from mazebt.vision.config import load_vision_config
 
 WORLD_ANGLE = math.pi / 2
 DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "world_model.yaml"))
@@ -46,6 +50,10 @@ class WorldModelConfig:
     localisation: bool
     compass_gain: float
     fix_sigma_m: float
+    occupancy: bool
+    door_merge_m: float
+    door_search_every: int
+    door_stand_m: float
 
 
 def load_world_model_config(path: str | Path | None = None) -> WorldModelConfig:
@@ -61,14 +69,20 @@ def _default() -> WorldModelConfig:
 def _load(path: Path) -> WorldModelConfig:
     data, source = yamlsource.load(path)
     c = Checker(source)
-    top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m"])
+    top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
+                                   "door_merge_m", "door_search_every", "door_stand_m"])
     c.raise_if_any()
-    if not isinstance(top["localisation"], bool):
-        c.fail(("localisation",), "expected true or false")
+    for key in ("localisation", "occupancy"):
+        if not isinstance(top[key], bool):
+            c.fail((key,), "expected true or false")
     gain = c.number(("compass_gain",), top["compass_gain"], minimum=0.0, maximum=1.0)
     sigma = c.number(("fix_sigma_m",), top["fix_sigma_m"], positive=True)
+    merge = c.number(("door_merge_m",), top["door_merge_m"], positive=True)
+    every = c.integer(("door_search_every",), top["door_search_every"], minimum=1)
+    stand = c.number(("door_stand_m",), top["door_stand_m"], positive=True)
     c.raise_if_any()
-    return WorldModelConfig(top["localisation"], gain, sigma)
+    return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], merge, every,
+                            stand)
 
 
 class WorldModel:
@@ -81,7 +95,8 @@ class WorldModel:
             config enables localisation and none is given).
     """
 
-    WRITES = (keys.POSE, keys.POSE_COVARIANCE, keys.ODOMETRY_M, keys.GRAPH, keys.WALL_MAP)
+    WRITES = (keys.POSE, keys.POSE_COVARIANCE, keys.ODOMETRY_M, keys.GRAPH, keys.WALL_MAP,
+              keys.OCCUPANCY)
 
     def __init__(self, config: WorldModelConfig | None = None,
                  graph_config: GraphConfig | None = None, localiser=None):
@@ -100,9 +115,14 @@ class WorldModel:
         self.bb.graph = self.graph
         self.bb.wall_map = None
         self.bb.pose_covariance = None
+        self.occupancy: OccupancyGrid | None = None
+        self._door_rule = load_vision_config().door
+        self.bb.occupancy = None
 
-    def update(self, perception: Perception, odometry: Odometry | None, _bb=None) -> None:
-        """One coordinate step: predict from odometry, correct with the compass or the EKF."""
+    def update(self, perception: Perception, odometry: Odometry | None,
+               scan: LaserScan | None = None) -> None:
+        """One coordinate step: predict from odometry, correct with the compass or the EKF,
+        then fold the scan into the occupancy grid at the corrected pose."""
         if odometry is None:
             return
         e_z = perception.misalignment_rad
@@ -144,5 +164,44 @@ class WorldModel:
                 self.graph.confident_fix(self.odometry_m)
             self.bb.wall_map = self.localiser.wall_map
             self.bb.pose_covariance = est.covariance
+        if scan is not None and self.config.occupancy:
+            if self.occupancy is None:
+                self.occupancy = OccupancyGrid(centre=self.pose[:2])
+                self.bb.occupancy = self.occupancy
+            self.occupancy.integrate(self.pose, scan)
+            self._note_door(perception)
+            if self.occupancy.scans % self.config.door_search_every == 0:
+                self._search_doors()
         self.bb.pose = self.pose
         self.bb.odometry_m = self.odometry_m
+
+    def _note_door(self, perception: Perception) -> None:
+        """Vision's door candidate ahead becomes a door node where the robot would stand."""
+        j = perception.junction
+        if not perception.door_candidate or j.kind is not JunctionKind.DEAD_END:
+            return
+        facing = Direction.from_angle(self.pose[2])
+        ux, uy = facing.unit
+        self._add_door(self.pose[0] + j.distance_m * ux, self.pose[1] + j.distance_m * uy, facing)
+
+    def _search_doors(self) -> None:
+        """Door-sized dead ends in the occupancy grid become door nodes."""
+        grid = self.occupancy
+        win = grid.window()
+        if win is None:
+            return
+        d = self._door_rule
+        x0, y0 = grid.centre_of(win[0], win[2])
+        origin = (float(x0) - grid.cell_m / 2, float(y0) - grid.cell_m / 2)
+        for p in find_pockets(grid.classes(win), origin, grid.cell_m, d.end_wall_min_m,
+                              d.end_wall_max_m, d.side_wall_min_m, d.tolerance_m,
+                              self.config.door_stand_m):
+            self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad))
+
+    def _add_door(self, x: float, y: float, facing: Direction) -> None:
+        """A door node (kind dead end, one DOOR opening) unless one is known there already."""
+        for node in self.graph.nodes:
+            if facing in self.graph.openings(node) and \
+                    math.dist(self.graph.position(node), (x, y)) < self.config.door_merge_m:
+                return
+        self.graph.add_node(x, y, JunctionKind.DEAD_END, {facing: OpeningState.DOOR})

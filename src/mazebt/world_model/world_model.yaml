@@ -4,3 +4,7 @@ localisation: true    # EKF on wall landmarks (localisation.yaml); false: compas
 compass_gain: 1.0     # without localisation: share of the compass's heading correction per tick
 fix_sigma_m: 0.05     # with localisation: a pose this certain (1 sigma) counts as a confident fix
                       # for the junction graph's merge gates [m]
+occupancy: true      # keep an occupancy grid (occupancy.yaml) for the frontier solver
+door_merge_m: 0.6     # a door candidate seen this close to a known one is the same door [m]
+door_search_every: 10 # look for door-sized dead ends in the grid every n-th scan
+door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]

@@ -1,0 +1,137 @@
+"""Frontier exploration: plan on the occupancy grid, follow the path, hand doors to the tree.
+
+``explore`` is the time-minimising solver's skill (:mod:`mazebt.solving.frontier`): it replans
+every ``replan_s`` and drives the path. It is RUNNING while there is somewhere to go, SUCCESS
+once it stands at a door candidate facing the door (the tree's door subtree takes over, then
+``door_tried`` records what happened), FAILURE when no frontier and no door is left for
+``give_up_s`` (the maze has no way out the robot can find).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from py_trees.common import Status
+
+from mazebt.bt import keys
+from mazebt.bt.leaf import REQUIRED, Leaf, Param
+from mazebt.bt.registry import register
+from mazebt.motion.path import follow_path
+from mazebt.robot.messages import STOP, BaseReference
+from mazebt.solving.frontier import DoorSite, Plan, load_frontier_config, plan
+from mazebt.vision.perception import JunctionKind
+from mazebt.world_model.junction_graph import Direction, OpeningState
+
+
+def door_sites(graph) -> tuple[DoorSite, ...]:
+    """The graph's door candidates not tried yet (dead-end nodes with a DOOR opening)."""
+    if graph is None:
+        return ()
+    out = []
+    for node in graph.nodes:
+        if graph.kind(node) is not JunctionKind.DEAD_END:
+            continue
+        for d, rec in graph.openings(node).items():
+            if rec.state is OpeningState.DOOR:
+                out.append(DoorSite(node, graph.position(node), d.angle))
+    return tuple(out)
+
+
+@register
+class Explore(Leaf):
+    """Drive to the cheapest frontier of the occupancy grid, or to a door candidate."""
+
+    TYPE = "explore"
+    READS = (keys.OCCUPANCY, keys.POSE, keys.GRAPH, keys.TIME, keys.ROBOT_CONFIG,
+             keys.MOTION_CONFIG)
+    WRITES = (keys.COMMAND, keys.TARGET)
+    PARAMS = (
+        Param("replan_s", float, 1.0, "seconds between plans (also replans when a path ends)",
+              minimum=0.0),
+        Param("door_cost_m", float, None, "extra cost of a door candidate against frontiers [m] "
+              "(default: frontier.yaml)", minimum=0.0),
+        Param("give_up_s", float, 3.0, "nothing left to explore for this long: FAILURE [s]",
+              minimum=0.0),
+        Param("face_tolerance", float, 0.08, "heading error that counts as facing a door [rad]",
+              minimum=0.0),
+    )
+
+    def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
+        super().__init__(name, remap, **params)
+        cfg = load_frontier_config()
+        if self.p.door_cost_m is not None:
+            cfg = dataclasses.replace(cfg, door_cost_m=self.p.door_cost_m)
+        self._config = cfg
+
+    def initialise(self) -> None:
+        self._plan: Plan | None = None
+        self._planned_at = -math.inf
+        # Not reset here: the tree re-enters this leaf after it failed, and "nothing left" must
+        # stay failed rather than restart its grace period.
+        if not hasattr(self, "_empty_since"):
+            self._empty_since: float | None = None
+
+    def update(self) -> Status:
+        grid, pose = self.get("occupancy"), self.get("pose")
+        robot, motion = self.get("robot_config"), self.get("motion_config")
+        now = self.get("time", 0.0)
+        if grid is None or pose is None or robot is None or motion is None:
+            self.set("command", STOP)
+            self.feedback_message = "waiting for the map"
+            return Status.RUNNING
+        ended = self._plan is not None and math.dist(pose[:2], self._plan.path[-1]) < \
+            motion.path.goal_tolerance and self._plan.target.kind == "frontier"
+        if self._plan is None or ended or now - self._planned_at >= self.p.replan_s:
+            previous = self._plan.target if self._plan is not None else None
+            self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
+                              self._config, previous)
+            self._planned_at = now
+            self.set("target", None if self._plan is None else self._plan.target)
+        if self._plan is None:
+            self.set("command", STOP)
+            self._empty_since = now if self._empty_since is None else self._empty_since
+            if now - self._empty_since >= self.p.give_up_s:
+                self.feedback_message = "no frontier and no door left"
+                return Status.FAILURE
+            self.feedback_message = "nothing to explore in sight"
+            return Status.RUNNING
+        self._empty_since = None
+        target = self._plan.target
+        lim, k = robot.limits, robot.gains.get("k_z", 1.0)
+        cmd, left = follow_path(pose, self._plan.path, motion.path, lim.v_max, lim.omega_max, k)
+        if target.kind == "door" and left < motion.path.goal_tolerance:
+            err = math.remainder(target.door.facing_rad - pose[2], math.tau)
+            if abs(err) <= self.p.face_tolerance:
+                self.set("command", STOP)
+                self.feedback_message = f"at door candidate {target.door.node}"
+                return Status.SUCCESS
+            cmd = BaseReference(0.0, 0.0, max(-lim.omega_max, min(lim.omega_max, k * err)))
+        self.set("command", cmd)
+        self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
+                                f"{self._plan.length_m:.1f} m"
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.set("command", STOP)
+
+
+@register
+class DoorTried(Leaf):
+    """Record in the graph what the door candidate just tried did; SUCCESS."""
+
+    TYPE = "door_tried"
+    READS = (keys.TARGET, keys.GRAPH)
+    PARAMS = (Param("opened", bool, REQUIRED, "whether the door opened"),)
+
+    def update(self) -> Status:
+        target, graph = self.get("target"), self.get("graph")
+        if target is None or target.door is None or graph is None:
+            self.feedback_message = "no door candidate was targeted"
+            return Status.FAILURE
+        node = target.door.node
+        state = OpeningState.EXPLORED if self.p.opened else OpeningState.DEAD_END
+        graph.mark(node, Direction.from_angle(target.door.facing_rad), state)
+        self.feedback_message = f"{node}: {state.value}"
+        return Status.SUCCESS

@@ -1,0 +1,95 @@
+"""Following a planned path with a holonomic base: translate at the carrot, turn to face it.
+
+Pure pursuit without the car's constraint: the carrot ``c`` is the path point ``lookahead`` of
+arc length past the robot's projection onto the path; the base translates straight at it,
+
+    v_map = v * (c - p) / |c - p|,        (v_x, v_y) = R(-a) v_map,
+
+and turns so the laser faces the way it drives, ``omega = K_z * wrap(phi - a)`` with
+``phi = atan2(c - p)``. The speed respects the bends ahead and the goal: a vertex at arc distance
+d ahead where the path turns by theta allows
+
+    v <= sqrt(v_c(theta)^2 + 2 b d),      v_c = v_corner + (v_max - v_corner) * max(0, 1 - theta / theta_c),
+
+and the goal at distance r allows v <= sqrt(2 b r) (b the planned deceleration). While the base
+still faces away from where it drives (the blind cone behind the laser) it drives slower.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mazebt.motion.config import PathParams
+from mazebt.robot.messages import BaseReference
+
+
+def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: PathParams,
+                v_max: float, omega_max: float, k_heading: float) -> tuple[BaseReference, float]:
+    """The base reference that follows ``path`` from ``pose``.
+
+    Args:
+        pose: map-frame pose (x, y, a) [m, m, rad].
+        path: ``(N, 2)`` map-frame points, N >= 1.
+        params: path-following parameters (``motion.yaml`` ``path``).
+        v_max, omega_max: the robot's limits [m/s], [rad/s].
+        k_heading: heading feedback gain [1/s].
+
+    Returns:
+        The reference (robot frame) and the path length left from the robot's projection [m].
+    """
+    x, y, a = pose
+    pts = np.asarray(path, dtype=float).reshape(-1, 2)
+    p = np.array([x, y])
+    if len(pts) == 1:
+        pts = np.vstack([p, pts])
+    seg = np.diff(pts, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    s_cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    # Projection of the robot onto each segment; keep the nearest.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(np.einsum("ij,ij->i", p - pts[:-1], seg) / (seg_len ** 2), 0.0, 1.0)
+    t = np.nan_to_num(t)
+    proj = pts[:-1] + seg * t[:, None]
+    k = int(np.argmin(np.hypot(*(proj - p).T)))
+    s0 = s_cum[k] + t[k] * seg_len[k]
+    remaining = float(s_cum[-1] - s0)
+    carrot = _at(pts, s_cum, min(s_cum[-1], s0 + params.lookahead))
+    d = carrot - p
+    dist = math.hypot(d[0], d[1])
+    if dist < 1e-6:
+        return BaseReference(0.0, 0.0, 0.0), remaining
+    phi = math.atan2(d[1], d[0])
+
+    v = min(params.speed, v_max, math.sqrt(2.0 * params.decel * max(remaining, 0.0)) + 0.05)
+    # Bends ahead: each interior vertex beyond the robot limits the speed now.
+    for i in range(k + 1, len(pts) - 1):
+        ahead = s_cum[i] - s0
+        if ahead > 1.5:
+            break
+        theta = _bend(seg[i - 1], seg[i])
+        vc = params.corner_speed + (params.speed - params.corner_speed) * \
+            max(0.0, 1.0 - theta / params.corner_angle)
+        v = min(v, math.sqrt(vc * vc + 2.0 * params.decel * max(ahead, 0.0)))
+    err = math.remainder(phi - a, math.tau)
+    if abs(err) > 1.2:  # facing away: the laser does not see where the base goes
+        v *= max(0.2, (math.pi - abs(err)) / (math.pi - 1.2))
+    omega = max(-omega_max, min(omega_max, k_heading * err))
+    return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining
+
+
+def _at(pts: np.ndarray, s_cum: np.ndarray, s: float) -> np.ndarray:
+    i = int(np.searchsorted(s_cum, s, side="right")) - 1
+    i = min(max(i, 0), len(pts) - 2)
+    span = s_cum[i + 1] - s_cum[i]
+    f = 0.0 if span <= 0 else (s - s_cum[i]) / span
+    return pts[i] + f * (pts[i + 1] - pts[i])
+
+
+def _bend(u: np.ndarray, w: np.ndarray) -> float:
+    nu, nw = math.hypot(*u), math.hypot(*w)
+    if nu < 1e-9 or nw < 1e-9:
+        return 0.0
+    c = float(np.dot(u, w)) / (nu * nw)
+    return math.acos(max(-1.0, min(1.0, c)))

@@ -1,0 +1,309 @@
+"""Frontier solver: drive to the cheapest place where known free space meets the unknown.
+
+The laser sees up to 10 m, so most dead ends are known to be dead ends before the robot gets
+there: they leave no frontier. What is left are the mouths of unseen corridors and the edge of
+open spaces. The solver plans on the occupancy grid (:mod:`mazebt.world_model.occupancy`):
+
+- *traversable* cells are known free with clearance ``c >= c_min`` to the nearest occupied cell
+  (the body's half width plus a margin: the holonomic base can always drive sideways through);
+- a step between neighbouring cells a, b costs its length times
+  ``f = 1 + k_narrow * clip((c_pref - c) / (c_pref - c_min), 0, 1)`` (mean of a and b), so paths
+  keep to the middle of corridors;
+- unknown islands of at most ``max_hole_cells`` are gaps between beams and count as free;
+- *frontier* cells are traversable cells with an unknown 4-neighbour, grouped 8-connected; groups
+  smaller than ``min_frontier_cells`` are not worth a drive;
+- Dijkstra from the robot's cell gives the path cost g(n) to every cell; a frontier group is worth
+  ``g + heading_cost_m * |turn| / pi`` at its cheapest cell (turning round costs time), and the
+  group the robot is already heading for gets ``keep_goal_m`` off (no dithering between equals);
+- a door candidate not yet tried competes at ``g + door_cost_m``: doors are tried when the
+  frontiers left are farther away than that, or when none is left.
+
+:func:`plan` is a pure function of the grid, the robot's position and the door candidates.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from mazebt import yamlsource
+from mazebt.validate import Checker
+from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+
+DEFAULT_PATH = Path(str(resources.files("mazebt.solving") / "frontier.yaml"))
+
+
+@dataclass(frozen=True)
+class FrontierConfig:
+    """Frontier-solver parameters; defaults documented in ``frontier.yaml``."""
+
+    clearance_min_m: float
+    clearance_pref_m: float
+    narrow_cost: float
+    min_frontier_cells: int
+    max_hole_cells: int
+    heading_cost_m: float
+    keep_goal_m: float
+    door_cost_m: float
+    start_search_m: float
+    path_step_m: float
+
+
+_NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
+            "keep_goal_m", "door_cost_m", "start_search_m", "path_step_m")
+
+
+def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
+    """Load and validate a frontier-solver configuration (the packaged default when None).
+
+    Raises:
+        UserError: listing every problem with its key path and line.
+    """
+    return _default() if path is None else _load(Path(path))
+
+
+@functools.lru_cache(maxsize=1)
+def _default() -> FrontierConfig:
+    return _load(DEFAULT_PATH)
+
+
+def _load(path: Path) -> FrontierConfig:
+    data, source = yamlsource.load(path)
+    c = Checker(source)
+    top = c.mapping((), data, list(_NUMBERS) + ["min_frontier_cells", "max_hole_cells"])
+    c.raise_if_any()
+    values = {k: c.number((k,), top[k], minimum=0.0) for k in _NUMBERS}
+    for key in ("min_frontier_cells", "max_hole_cells"):
+        values[key] = c.integer((key,), top[key], minimum=1)
+    c.raise_if_any()
+    if values["clearance_pref_m"] <= values["clearance_min_m"]:
+        c.fail(("clearance_pref_m",), "must be larger than clearance_min_m")
+    if values["path_step_m"] <= 0:
+        c.fail(("path_step_m",), "must be positive")
+    c.raise_if_any()
+    return FrontierConfig(**values)
+
+
+@dataclass(frozen=True)
+class DoorSite:
+    """A door candidate to try: where to stand and which way the door is.
+
+    Args:
+        node: its junction-graph node.
+        xy: the place to stand (the dead end's decision point) in the map frame [m].
+        facing_rad: map-frame heading that faces the end wall [rad].
+    """
+
+    node: str
+    xy: tuple[float, float]
+    facing_rad: float
+
+
+@dataclass(frozen=True)
+class Target:
+    """Where the solver sends the robot.
+
+    Args:
+        kind: ``"frontier"`` or ``"door"``.
+        xy: the goal in the map frame [m].
+        cost_m: its score (path cost plus the terms above) [m].
+        door: the door site when ``kind == "door"``.
+        cells: size of the frontier group (0 for a door).
+    """
+
+    kind: str
+    xy: tuple[float, float]
+    cost_m: float
+    door: DoorSite | None = None
+    cells: int = 0
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A target and the path to it: ``(N, 2)`` map-frame points from the robot to the goal."""
+
+    target: Target
+    path: np.ndarray
+    length_m: float
+
+
+_STEPS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)))
+_CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
+
+
+def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
+         doors: tuple[DoorSite, ...] = (), config: FrontierConfig | None = None,
+         previous: Target | None = None) -> Plan | None:
+    """The cheapest frontier or door candidate and the path to it.
+
+    Args:
+        grid: the occupancy grid (map frame).
+        start: the robot's position [m].
+        heading: the robot's heading [rad].
+        doors: door candidates not yet tried.
+        config: solver parameters (packaged defaults when None).
+        previous: the target of the last plan (for hysteresis).
+
+    Returns:
+        The plan, or None when no frontier and no door candidate can be reached.
+    """
+    cfg = config or load_frontier_config()
+    win = grid.window(margin=2)
+    if win is None:
+        return None
+    cls = grid.classes(win)
+    _fill_holes(cls, cfg.max_hole_cells)
+    h = grid.cell_m
+    clearance = ndimage.distance_transform_edt(cls != OCCUPIED) * h
+    trav = (cls == FREE) & (clearance >= cfg.clearance_min_m)
+    rows, cols = trav.shape
+    s_cell = _start_cell(grid, win, trav, start, cfg.start_search_m)
+    if s_cell is None:
+        return None
+    span = cfg.clearance_pref_m - cfg.clearance_min_m
+    factor = 1.0 + cfg.narrow_cost * np.clip((cfg.clearance_pref_m - clearance) / span, 0.0, 1.0)
+    dist, pred = _dijkstra(trav, factor, s_cell[0] * cols + s_cell[1], h)  # flat, per cell
+
+    candidates: list[tuple[float, Target, int]] = []
+    unknown = cls == UNKNOWN
+    near_unknown = ndimage.binary_dilation(unknown, structure=_CROSS)
+    frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
+    if frontier.any():
+        labels, n = ndimage.label(frontier, structure=np.ones((3, 3), dtype=bool))
+        flat_labels = labels.ravel()
+        idx = np.flatnonzero(flat_labels)
+        sizes = np.bincount(flat_labels[idx], minlength=n + 1)
+        # The cheapest cell of each group: sort by cost, keep each label's first occurrence.
+        order = idx[np.argsort(dist[idx], kind="stable")]
+        _, first = np.unique(flat_labels[order], return_index=True)
+        for cell in order[first]:
+            lab = flat_labels[cell]
+            if sizes[lab] < cfg.min_frontier_cells:
+                continue
+            xy = _xy(grid, win, cell, cols)
+            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg)
+            if previous is not None and previous.kind == "frontier" and \
+                    math.dist(previous.xy, xy) < 0.5:
+                score -= cfg.keep_goal_m
+            candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
+    for door in doors:
+        iy, ix = grid.cell_of(*door.xy)
+        iy, ix = iy - win[0], ix - win[2]
+        cell = _nearest_reached(dist, iy, ix, rows, cols, radius=int(0.3 / h))
+        if cell is None:
+            continue
+        score = float(dist[cell]) + cfg.door_cost_m
+        candidates.append((score, Target("door", door.xy, score, door=door), cell))
+    if not candidates:
+        return None
+    score, target, cell = min(candidates, key=lambda c: c[0])
+    path = _path(grid, win, pred, cell, cols, cfg.path_step_m)
+    if target.kind == "door":
+        path = np.vstack([path, np.asarray(target.xy)[None, :]])
+    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
+    return Plan(target, path, length)
+
+
+def _fill_holes(cls: np.ndarray, max_cells: int) -> None:
+    """Small unknown islands inside seen space are gaps between beams: count them free."""
+    labels, n = ndimage.label(cls == UNKNOWN)
+    if n == 0:
+        return
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+    small = sizes <= max_cells
+    small[0] = False
+    # An island touching the window's edge may be the start of the unknown beyond.
+    for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
+        small[edge] = False
+    cls[small[labels]] = FREE
+
+
+def _start_cell(grid: OccupancyGrid, win, trav: np.ndarray, start, radius_m: float):
+    """The robot's cell, or the nearest traversable cell within ``radius_m`` (None if none)."""
+    iy, ix = grid.cell_of(*start)
+    iy, ix = iy - win[0], ix - win[2]
+    rows, cols = trav.shape
+    r = max(1, int(radius_m / grid.cell_m))
+    y0, y1, x0, x1 = max(0, iy - r), min(rows, iy + r + 1), max(0, ix - r), min(cols, ix + r + 1)
+    if y0 >= y1 or x0 >= x1:
+        return None
+    sub = trav[y0:y1, x0:x1]
+    if not sub.any():
+        return None
+    yy, xx = np.nonzero(sub)
+    k = int(np.argmin((yy + y0 - iy) ** 2 + (xx + x0 - ix) ** 2))
+    return int(yy[k] + y0), int(xx[k] + x0)
+
+
+def _dijkstra(trav: np.ndarray, factor: np.ndarray, source: int, h: float):
+    """Path costs [m] and predecessors over the traversable cells (8-connected)."""
+    rows, cols = trav.shape
+    ids = np.arange(rows * cols).reshape(rows, cols)
+    a_list, b_list, w_list = [], [], []
+    for dy, dx, length in _STEPS:
+        ya, yb = (slice(0, rows - dy), slice(dy, rows))
+        if dx >= 0:
+            xa, xb = slice(0, cols - dx), slice(dx, cols)
+        else:
+            xa, xb = slice(-dx, cols), slice(0, cols + dx)
+        both = trav[ya, xa] & trav[yb, xb]
+        a_list.append(ids[ya, xa][both])
+        b_list.append(ids[yb, xb][both])
+        w_list.append(length * h * 0.5 * (factor[ya, xa][both] + factor[yb, xb][both]))
+    a, b, w = np.concatenate(a_list), np.concatenate(b_list), np.concatenate(w_list)
+    n = rows * cols
+    m = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
+    dist, pred = dijkstra(m, directed=False, indices=source, return_predecessors=True)
+    return dist, pred
+
+
+def _nearest_reached(dist: np.ndarray, iy: int, ix: int, rows: int, cols: int, radius: int):
+    """The reachable cell nearest to (iy, ix) within ``radius`` cells (flat index), or None."""
+    y0, y1 = max(0, iy - radius), min(rows, iy + radius + 1)
+    x0, x1 = max(0, ix - radius), min(cols, ix + radius + 1)
+    if y0 >= y1 or x0 >= x1:
+        return None
+    sub = np.isfinite(dist.reshape(rows, cols)[y0:y1, x0:x1])
+    if not sub.any():
+        return None
+    yy, xx = np.nonzero(sub)
+    k = int(np.argmin((yy + y0 - iy) ** 2 + (xx + x0 - ix) ** 2))
+    return int((yy[k] + y0) * cols + xx[k] + x0)
+
+
+def _xy(grid: OccupancyGrid, win, cell: int, cols: int) -> tuple[float, float]:
+    x, y = grid.centre_of(cell // cols + win[0], cell % cols + win[2])
+    return float(x), float(y)
+
+
+def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:
+    dx, dy = xy[0] - start[0], xy[1] - start[1]
+    if math.hypot(dx, dy) < 1e-6:
+        return 0.0
+    turn = abs(math.remainder(math.atan2(dy, dx) - heading, math.tau))
+    return cfg.heading_cost_m * turn / math.pi
+
+
+def _path(grid: OccupancyGrid, win, pred: np.ndarray, cell: int, cols: int,
+          step_m: float) -> np.ndarray:
+    """The cell chain from the start to ``cell`` as map points, thinned to about ``step_m``."""
+    chain = [cell]
+    while pred[chain[-1]] >= 0:
+        chain.append(int(pred[chain[-1]]))
+    chain.reverse()
+    c = np.asarray(chain)
+    x, y = grid.centre_of(c // cols + win[0], c % cols + win[2])
+    pts = np.column_stack([x, y])
+    keep = max(1, int(round(step_m / grid.cell_m)))
+    idx = list(range(0, len(pts), keep))
+    if idx[-1] != len(pts) - 1:
+        idx.append(len(pts) - 1)
+    return pts[idx]

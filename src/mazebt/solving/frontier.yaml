@@ -1,0 +1,14 @@
+# Defaults of the frontier solver (mazebt.solving.frontier), which plans on the occupancy grid.
+# A tree's `explore` leaf may override door_cost_m.
+
+clearance_min_m: 0.16     # cells nearer a wall than this are not driven through: half the body's
+                          # short side (0.1 m, driving sideways) plus a margin for map smear [m]
+clearance_pref_m: 0.40    # paths keep at least this far from walls where there is room [m]
+narrow_cost: 2.0          # a step at clearance_min costs (1 + narrow_cost) times its length
+min_frontier_cells: 6     # smaller frontier groups are not worth a drive
+max_hole_cells: 40        # unknown islands up to this size (0.1 m^2) are gaps between beams
+heading_cost_m: 1.0       # turning round to reach a frontier costs this much extra [m]
+keep_goal_m: 1.0          # the frontier already aimed at gets this bonus: no dithering [m]
+door_cost_m: 6.0          # a door candidate competes with frontiers at this extra cost [m]
+start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
+path_step_m: 0.20         # path points are about this far apart [m]

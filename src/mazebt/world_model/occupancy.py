@@ -1,0 +1,200 @@
+"""Occupancy grid: the metric free-space map the frontier solver plans on.
+
+The junction graph (:mod:`mazebt.world_model.junction_graph`) says what the places of the maze
+*mean*; this grid says where the robot *can drive* and what it has not seen yet. Each cell holds
+the log-odds of being occupied,
+
+    l(m) = log p(m | z_1:t) / (1 - p(m | z_1:t)),
+
+updated per scan with the inverse sensor model of a beam: the cells a beam passes through get
+``l += l_free`` (< 0), the cell it ends in gets ``l += l_hit`` (> 0), and l is clamped to
+``[l_min, l_max]`` so that a wall that appears (or a door that opens) flips its cells within a
+few scans. A beam without a return frees ``no_return_free_m`` of its line: at a dropout this may
+wrongly clear a wall cell, which the next scans set back.
+
+The grid is fixed in size (``extent_m`` square, centred at the first pose) and lives in the map
+frame of the world model's pose, so it inherits the localiser's corrections as they come.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from mazebt import yamlsource
+from mazebt.robot.messages import LaserScan
+from mazebt.validate import Checker
+
+DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "occupancy.yaml"))
+
+UNKNOWN, FREE, OCCUPIED = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class OccupancyConfig:
+    """Occupancy-grid parameters; defaults documented in ``occupancy.yaml``."""
+
+    cell_m: float
+    extent_m: float
+    beam_stride: int
+    free_range_m: float
+    no_return_free_m: float
+    l_hit: float
+    l_free: float
+    l_min: float
+    l_max: float
+    occupied_above: float
+    free_below: float
+
+
+_NUMBERS = ("cell_m", "extent_m", "free_range_m", "no_return_free_m", "l_hit", "l_free",
+            "l_min", "l_max", "occupied_above", "free_below")
+
+
+def load_occupancy_config(path: str | Path | None = None) -> OccupancyConfig:
+    """Load and validate an occupancy-grid configuration (the packaged default when None).
+
+    Raises:
+        UserError: listing every problem with its key path and line.
+    """
+    return _default() if path is None else _load(Path(path))
+
+
+@functools.lru_cache(maxsize=1)
+def _default() -> OccupancyConfig:
+    return _load(DEFAULT_PATH)
+
+
+def _load(path: Path) -> OccupancyConfig:
+    data, source = yamlsource.load(path)
+    c = Checker(source)
+    top = c.mapping((), data, list(_NUMBERS) + ["beam_stride"])
+    c.raise_if_any()
+    values = {k: c.number((k,), top[k]) for k in _NUMBERS}
+    values["beam_stride"] = c.integer(("beam_stride",), top["beam_stride"], minimum=1)
+    c.raise_if_any()
+    for key in ("cell_m", "extent_m", "free_range_m", "l_hit"):
+        if values[key] <= 0:
+            c.fail((key,), f"must be positive, got {values[key]}")
+    if values["l_free"] >= 0:
+        c.fail(("l_free",), f"must be negative (a pass-through lowers the odds), got "
+                            f"{values['l_free']}")
+    if not values["l_min"] < values["free_below"] < values["occupied_above"] < values["l_max"]:
+        c.fail(("free_below",), "need l_min < free_below < occupied_above < l_max")
+    c.raise_if_any()
+    return OccupancyConfig(**values)
+
+
+class OccupancyGrid:
+    """A log-odds occupancy grid in the map frame.
+
+    Args:
+        config: grid parameters (the packaged ``occupancy.yaml`` when None).
+        centre: map-frame point the grid is centred on [m].
+    """
+
+    def __init__(self, config: OccupancyConfig | None = None,
+                 centre: tuple[float, float] = (0.0, 0.0)):
+        self.config = config or load_occupancy_config()
+        c = self.config
+        self.cell_m = c.cell_m
+        self.n = int(math.ceil(c.extent_m / c.cell_m))
+        self.origin = (centre[0] - self.n * c.cell_m / 2, centre[1] - self.n * c.cell_m / 2)
+        self.log_odds = np.zeros((self.n, self.n), dtype=np.float32)  # [iy, ix]
+        self.scans = 0
+        # Row/column span of every cell ever touched, so planners can work on that window only.
+        self.bounds: tuple[int, int, int, int] | None = None
+        self._steps = np.arange(0.0, c.free_range_m, c.cell_m)
+        self._trig_key: tuple | None = None
+        self._cos = self._sin = None
+
+    # ---- geometry -------------------------------------------------------------------------
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """(iy, ix) of the cell holding map point (x, y) (may be outside the grid)."""
+        return (int(math.floor((y - self.origin[1]) / self.cell_m)),
+                int(math.floor((x - self.origin[0]) / self.cell_m)))
+
+    def centre_of(self, iy: np.ndarray | int, ix: np.ndarray | int):
+        """Map coordinates of cell centres."""
+        return (self.origin[0] + (np.asarray(ix) + 0.5) * self.cell_m,
+                self.origin[1] + (np.asarray(iy) + 0.5) * self.cell_m)
+
+    def classes(self, window: tuple[int, int, int, int] | None = None) -> np.ndarray:
+        """UNKNOWN / FREE / OCCUPIED per cell (of ``window`` = (iy0, iy1, ix0, ix1) if given)."""
+        lo = self.log_odds if window is None else \
+            self.log_odds[window[0]:window[1], window[2]:window[3]]
+        out = np.full(lo.shape, UNKNOWN, dtype=np.uint8)
+        out[lo < self.config.free_below] = FREE
+        out[lo > self.config.occupied_above] = OCCUPIED
+        return out
+
+    # ---- update ---------------------------------------------------------------------------
+
+    def integrate(self, pose: tuple[float, float, float], scan: LaserScan) -> None:
+        """Fold one scan taken at map pose ``(x, y, a)`` into the grid."""
+        c = self.config
+        r = np.asarray(scan.ranges, dtype=float)[::c.beam_stride]
+        key = (scan.angle_min, scan.angle_increment, r.size, c.beam_stride)
+        if key != self._trig_key:
+            ang = scan.angle_min + scan.angle_increment * c.beam_stride * np.arange(r.size)
+            self._trig_key, self._cos, self._sin = key, np.cos(ang), np.sin(ang)
+        x, y, a = pose
+        ca, sa = math.cos(a), math.sin(a)
+        # Beam directions in the map frame.
+        ux = ca * self._cos - sa * self._sin
+        uy = sa * self._cos + ca * self._sin
+        valid = (r >= scan.range_min) & (r <= scan.range_max) & np.isfinite(r)
+        # Free length per beam: up to one cell short of the return, or no_return_free_m.
+        free_len = np.where(valid, np.minimum(r - c.cell_m, c.free_range_m), c.no_return_free_m)
+        s = self._steps
+        mask = s[None, :] < free_len[:, None]
+        px = x + ux[:, None] * s[None, :]
+        py = y + uy[:, None] * s[None, :]
+        self._add(px[mask], py[mask], c.l_free)
+        self._add(x + ux[valid] * r[valid], y + uy[valid] * r[valid], c.l_hit)
+        self.scans += 1
+
+    def _add(self, px: np.ndarray, py: np.ndarray, delta: float) -> None:
+        ix = np.floor((px - self.origin[0]) / self.cell_m).astype(np.intp)
+        iy = np.floor((py - self.origin[1]) / self.cell_m).astype(np.intp)
+        ok = (ix >= 0) & (ix < self.n) & (iy >= 0) & (iy < self.n)
+        ix, iy = ix[ok], iy[ok]
+        if ix.size == 0:
+            return
+        flat = iy * self.n + ix
+        lo = self.log_odds.reshape(-1)
+        # Fancy-index += applies once per distinct cell: one scan is one piece of evidence.
+        lo[flat] = np.clip(lo[flat] + delta, self.config.l_min, self.config.l_max)
+        b = (int(iy.min()), int(iy.max()) + 1, int(ix.min()), int(ix.max()) + 1)
+        self.bounds = b if self.bounds is None else (
+            min(b[0], self.bounds[0]), max(b[1], self.bounds[1]),
+            min(b[2], self.bounds[2]), max(b[3], self.bounds[3]))
+
+    def window(self, margin: int = 2) -> tuple[int, int, int, int] | None:
+        """The touched cells' bounding window, grown by ``margin`` cells (None before a scan)."""
+        if self.bounds is None:
+            return None
+        b = self.bounds
+        return (max(0, b[0] - margin), min(self.n, b[1] + margin),
+                max(0, b[2] - margin), min(self.n, b[3] + margin))
+
+    def draw(self, ax) -> None:
+        """Draw the known cells (free light, occupied dark) into a matplotlib axes."""
+        w = self.window()
+        if w is None:
+            return
+        cls = self.classes(w)
+        img = np.full(cls.shape + (4,), 0.0)
+        img[cls == FREE] = (0.55, 0.75, 0.95, 0.25)
+        img[cls == OCCUPIED] = (0.2, 0.2, 0.2, 0.5)
+        x0, y0 = self.centre_of(w[0], w[2])
+        h = self.cell_m / 2
+        ax.imshow(img, origin="lower", interpolation="nearest", zorder=0,
+                  extent=(x0 - h, x0 - h + cls.shape[1] * self.cell_m,
+                          y0 - h, y0 - h + cls.shape[0] * self.cell_m))

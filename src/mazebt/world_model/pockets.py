@@ -1,0 +1,118 @@
+"""Door candidates found in the occupancy grid: dead-end pockets of the course's door size.
+
+The course's door rule (``../shared/reference/facts.md``): a door closes a dead end whose end wall
+is ``end_wall_min_m..end_wall_max_m`` long between side walls of at least ``side_wall_min_m``.
+Vision finds such a dead end only when the robot faces it; the frontier solver rarely drives to
+face a dead end it has already seen the end of, so the grid is searched for the same shape in
+all four world directions. For the east-facing case (the others are the grid flipped or
+transposed), with O the occupied and F the free cells:
+
+- a *face* cell (r, c) is occupied with the ``k = side_wall_min_m / h`` cells west of it (one
+  cell of wall smear skipped) free: ``O[r, c] and F[r, c-k-1 .. c-2]``;
+- a pocket is a run of face cells down a column whose length is the end-wall size, bounded above
+  and below by side walls: rows whose cells ``c-k .. c-1`` are mostly occupied.
+
+A straight wall seen sideways gives a run that is too long or has no side walls; an L bend or a T
+leaves a free row beside the run. The stand point is ``stand_m`` in front of the end wall,
+mid-width, facing it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mazebt.world_model.occupancy import FREE, OCCUPIED
+
+EAST, NORTH, WEST, SOUTH = 0.0, math.pi / 2, math.pi, -math.pi / 2
+
+
+@dataclass(frozen=True)
+class Pocket:
+    """A dead end that may be a door, in grid-window cells and the map frame.
+
+    Args:
+        xy: where to stand to ask (map frame) [m].
+        facing_rad: map heading that faces the end wall [rad].
+        width_m: the end wall's length [m].
+    """
+
+    xy: tuple[float, float]
+    facing_rad: float
+    width_m: float
+
+
+def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float,
+                 end_wall_min_m: float, end_wall_max_m: float, side_wall_min_m: float,
+                 tolerance_m: float, stand_m: float, side_fraction: float = 0.6) -> list[Pocket]:
+    """Every door-sized dead end in a window of the occupancy grid.
+
+    Args:
+        classes: UNKNOWN / FREE / OCCUPIED per cell, ``[row = y, col = x]``.
+        origin: map position of the window's lower-left corner [m].
+        cell_m: cell side [m].
+        end_wall_min_m, end_wall_max_m, side_wall_min_m, tolerance_m: the door rule's sizes.
+        stand_m: distance from the end wall to the stand point [m].
+        side_fraction: share of a side wall's cells that must be occupied.
+
+    Returns:
+        The pockets found.
+    """
+    occ = classes == OCCUPIED
+    free = classes == FREE
+    out: list[Pocket] = []
+    # (array view, facing, map from view (row, col) to window (row, col))
+    views = (
+        (occ, free, EAST, lambda r, c: (r, c)),
+        (occ[:, ::-1], free[:, ::-1], WEST, lambda r, c: (r, occ.shape[1] - 1 - c)),
+        (occ.T, free.T, NORTH, lambda r, c: (c, r)),
+        (occ.T[:, ::-1], free.T[:, ::-1], SOUTH, lambda r, c: (occ.shape[0] - 1 - c, r)),
+    )
+    k = max(2, int(math.ceil(side_wall_min_m / cell_m)))
+    lo = (end_wall_min_m - tolerance_m) / cell_m
+    hi = (end_wall_max_m + tolerance_m) / cell_m
+    stand = int(round(stand_m / cell_m))
+    for o, f, facing, back in views:
+        for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction):
+            sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
+            x = origin[0] + (sc + 0.5) * cell_m
+            y = origin[1] + (sr + 0.5) * cell_m
+            out.append(Pocket((x, y), facing, (r1 - r0 + 1) * cell_m))
+    return out
+
+
+def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float):
+    """East-facing pockets in one view: (row, col, first row, last row) of each end wall."""
+    rows, cols = o.shape
+    if cols < k + 3 or rows < 3:
+        return
+    fi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(f, axis=1, dtype=np.int32)],
+                        axis=1)
+    oi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(o, axis=1, dtype=np.int32)],
+                        axis=1)
+    c = np.arange(k + 2, cols)
+    # F[r, c-k-1 .. c-2] all free  <=>  fi[:, c-1] - fi[:, c-k-1] == k
+    face = np.zeros_like(o)
+    face[:, c] = o[:, c] & ((fi[:, c - 1] - fi[:, c - k - 1]) == k)
+    # Side-wall share of cells c-k .. c-1 per row, for every column.
+    side = np.zeros((rows, cols), dtype=np.float32)
+    side[:, c] = (oi[:, c] - oi[:, c - k]) / k
+    # A one-row gap in a face run is noise unless that row is a side wall (a thin wall between
+    # two pockets must keep them apart).
+    gap = ~face[1:-1] & face[:-2] & face[2:] & (side[1:-1] < side_fraction)
+    face[1:-1] |= gap
+    cols_with = np.flatnonzero(face.any(axis=0))
+    for col in cols_with:
+        col_face = face[:, col]
+        d = np.diff(np.concatenate([[0], col_face.astype(np.int8), [0]]))
+        starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+        for r0, r1 in zip(starts, ends):
+            n = r1 - r0 + 1
+            if not lo <= n <= hi:
+                continue
+            below = side[max(0, r0 - 2):r0, col].max(initial=0.0)
+            above = side[r1 + 1:min(rows, r1 + 3), col].max(initial=0.0)
+            if below >= side_fraction and above >= side_fraction:
+                yield (r0 + r1) // 2, int(col), int(r0), int(r1)

@@ -1,0 +1,106 @@
+"""The frontier solver's leaves (explore, door_tried) on a blackboard fixture with hand-painted
+occupancy grids (no simulator)."""
+
+from __future__ import annotations
+
+import math
+
+import py_trees
+from py_trees.common import Access, Status
+
+from gridkit import OCC_L, corridor_x, grid, paint
+from leafkit import Board, tick
+from mazebt.bt.leaves.exploring import DoorTried, Explore, door_sites
+from mazebt.robot.messages import STOP
+from mazebt.vision.perception import JunctionKind as K
+from mazebt.world_model.junction_graph import Direction as D
+from mazebt.world_model.junction_graph import JunctionGraph, OpeningState as S
+
+KEYS = ("occupancy", "pose", "graph", "target")
+
+
+class World(Board):
+    def __init__(self, occupancy=None, pose=(0.0, 0.0, 0.0), graph=None):
+        super().__init__()
+        self.w = py_trees.blackboard.Client(name="test-world-model")
+        for k in KEYS:
+            self.w.register_key(key=k, access=Access.WRITE, remap_to="/" + k)
+        self.w.occupancy, self.w.pose = occupancy, pose
+        self.w.graph = graph if graph is not None else JunctionGraph()
+        self.w.target = None
+
+
+def _open_corridor():
+    g = grid()
+    corridor_x(g, -1.0, 2.0, 0.0, 1.0)
+    paint(g, -1.05, -0.55, -1.0, 0.55, OCC_L)
+    return g
+
+
+def _closed_corridor():
+    g = _open_corridor()
+    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)
+    return g
+
+
+def test_running_toward_the_frontier_with_a_forward_command():
+    w = World(_open_corridor())
+    leaf = Explore()
+    assert tick(leaf) == Status.RUNNING
+    assert w.c.command.vx > 0.3 and abs(w.c.command.vy) < 0.1
+    assert w.w.target.kind == "frontier" and w.w.target.xy[0] > 1.5
+
+
+def test_waits_for_the_map_running_and_still():
+    w = World(None)
+    assert tick(Explore()) == Status.RUNNING and w.c.command == STOP
+
+
+def test_nothing_left_fails_after_the_grace_period_and_stays_failed_when_reentered():
+    w = World(_closed_corridor())
+    leaf = Explore(give_up_s=1.0)
+    assert tick(leaf) == Status.RUNNING and w.c.command == STOP
+    w.put(time=1.5)
+    assert tick(leaf) == Status.FAILURE
+    w.put(time=1.6)
+    assert tick(leaf) == Status.FAILURE      # re-entered by the tree: no new grace period
+
+
+def test_a_door_candidate_is_driven_to_then_faced_then_success():
+    g = JunctionGraph()
+    node = g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    w = World(_closed_corridor(), pose=(0.0, 0.0, 0.0), graph=g)
+    leaf = Explore()
+    assert tick(leaf) == Status.RUNNING and w.w.target.kind == "door"
+    w.w.pose = (1.6, 0.0, 0.5)                # arrived, not yet facing the end wall
+    assert tick(leaf) == Status.RUNNING
+    assert w.c.command.vx == 0.0 and w.c.command.omega < 0.0
+    w.w.pose = (1.6, 0.0, 0.02)
+    assert tick(leaf) == Status.SUCCESS and w.c.command == STOP
+    assert w.w.target.door.node == node
+
+
+def test_preempted_it_leaves_a_stop_behind():
+    w = World(_open_corridor())
+    leaf = Explore()
+    tick(leaf)
+    leaf.stop(Status.INVALID)
+    assert w.c.command == STOP
+
+
+def test_door_tried_marks_the_door_node():
+    g = JunctionGraph()
+    g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    w = World(_closed_corridor(), graph=g)
+    (site,) = door_sites(g)
+    w.w.target = type("T", (), {"door": site})()
+    assert tick(DoorTried(opened=False)) == Status.SUCCESS
+    assert g.opening(site.node, D.E).state is S.DEAD_END and door_sites(g) == ()
+    g.mark(site.node, D.E, S.DOOR)
+    assert tick(DoorTried(opened=True)) == Status.SUCCESS
+    assert g.opening(site.node, D.E).state is S.EXPLORED
+
+
+def test_door_tried_without_a_door_target_fails():
+    World(_closed_corridor())
+    assert tick(DoorTried(opened=True)) == Status.FAILURE

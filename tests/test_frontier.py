@@ -1,0 +1,113 @@
+"""Frontier solver on hand-painted occupancy grids (no simulator)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gridkit import FREE_L, OCC_L, corridor_x, grid, paint
+from mazebt.errors import UserError
+from mazebt.solving.frontier import DoorSite, load_frontier_config, plan
+
+
+def _closed_corridor():
+    """A corridor from x=-1 to x=2, closed at both ends (no frontier)."""
+    g = grid()
+    corridor_x(g, -1.0, 2.0, 0.0, 1.0)
+    paint(g, -1.05, -0.55, -1.0, 0.55, OCC_L)
+    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)
+    return g
+
+
+def test_drives_to_the_open_end_of_a_corridor():
+    g = grid()
+    corridor_x(g, -1.0, 2.0, 0.0, 1.0)
+    paint(g, -1.05, -0.55, -1.0, 0.55, OCC_L)      # closed behind, unknown beyond x = 2
+    p = plan(g, (0.0, 0.0), 0.0)
+    assert p.target.kind == "frontier"
+    assert p.target.xy[0] == pytest.approx(2.0, abs=0.1)
+    assert p.path[0] == pytest.approx((0.0, 0.0), abs=0.1)
+    assert p.path[-1][0] == pytest.approx(2.0, abs=0.1)
+    assert np.all(np.abs(p.path[:, 1]) < 0.3)       # kept away from the walls
+    assert p.length_m == pytest.approx(2.0, abs=0.3)
+
+
+def test_prefers_the_frontier_ahead_over_an_equal_one_behind():
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 1.0)             # unknown at both ends, 2 m each way
+    ahead = plan(g, (0.0, 0.0), 0.0)
+    behind = plan(g, (0.0, 0.0), math.pi)
+    assert ahead.target.xy[0] > 1.5 and behind.target.xy[0] < -1.5
+
+
+def test_the_previous_goal_is_kept_against_a_slightly_cheaper_one():
+    g = grid()
+    corridor_x(g, -2.0, 2.3, 0.0, 1.0)
+    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0)
+    free_choice = plan(g, (0.0, 0.0), 0.0, config=cfg)
+    assert free_choice.target.xy[0] < 0                # west end is 0.3 m nearer
+    kept = plan(g, (0.0, 0.0), 0.0, config=cfg,
+                previous=dataclasses.replace(free_choice.target, xy=(2.3, 0.0)))
+    assert kept.target.xy[0] > 2.0
+
+
+def test_narrow_gaps_are_not_driven_through():
+    g = grid()
+    corridor_x(g, -1.0, 1.0, 0.0, 1.0)
+    paint(g, -1.05, -0.55, -1.0, 0.55, OCC_L)
+    paint(g, 1.0, -0.55, 1.05, 0.55, OCC_L)
+    paint(g, 1.0, -0.1, 1.05, 0.1, FREE_L)          # a 0.2 m slit in the end wall
+    corridor_x(g, 1.05, 3.0, 0.0, 1.0)              # and unknown beyond the corridor behind it
+    paint(g, 1.0, -0.55, 1.05, -0.1, OCC_L)
+    paint(g, 1.0, 0.1, 1.05, 0.55, OCC_L)
+    assert plan(g, (0.0, 0.0), 0.0) is None
+
+
+def test_no_frontier_and_no_door_is_none_and_a_door_is_then_the_target():
+    g = _closed_corridor()
+    assert plan(g, (0.0, 0.0), 0.0) is None
+    door = DoorSite("n0", (1.6, 0.0), 0.0)
+    p = plan(g, (0.0, 0.0), 0.0, doors=(door,))
+    assert p.target.kind == "door" and p.target.door is door
+    assert p.path[-1] == pytest.approx((1.6, 0.0))
+
+
+def test_a_door_competes_at_its_extra_cost():
+    g = grid()
+    corridor_x(g, -3.0, 2.0, 0.0, 1.0)
+    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)         # frontier 3 m west, door 1.6 m east
+    door = DoorSite("n0", (1.6, 0.0), 0.0)
+    cfg = load_frontier_config()
+    cheap = dataclasses.replace(cfg, door_cost_m=1.0)
+    dear = dataclasses.replace(cfg, door_cost_m=10.0)
+    assert plan(g, (0.0, 0.0), 0.0, doors=(door,), config=cheap).target.kind == "door"
+    assert plan(g, (0.0, 0.0), 0.0, doors=(door,), config=dear).target.kind == "frontier"
+
+
+def test_small_holes_are_not_frontiers():
+    g = _closed_corridor()
+    paint(g, 0.5, -0.1, 0.7, 0.1, 0.0)                # a 4 x 4 hole of unknown cells mid-corridor
+    p = plan(g, (0.0, 0.0), 0.0, doors=(DoorSite("n0", (1.6, 0.0), 0.0),))
+    assert p.target.kind == "door"                    # no frontier left; and the hole is crossed
+    assert np.all(np.abs(p.path[:, 1]) < 0.2)
+
+
+def test_start_next_to_a_wall_searches_the_nearest_free_cell():
+    g = grid()
+    corridor_x(g, -1.0, 2.0, 0.0, 1.0)
+    paint(g, -1.05, -0.55, -1.0, 0.55, OCC_L)
+    p = plan(g, (0.0, 0.45), 0.0)                  # 5 cm from the wall: not traversable itself
+    assert p is not None and p.target.xy[0] > 1.5
+    assert plan(g, (0.0, 3.0), 0.0) is None        # nowhere near known free space
+
+
+def test_bad_config_is_a_user_error(tmp_path: Path):
+    src = Path(__file__).parents[1] / "src/mazebt/solving/frontier.yaml"
+    bad = tmp_path / "f.yaml"
+    bad.write_text(src.read_text().replace("clearance_pref_m: 0.40", "clearance_pref_m: 0.1"))
+    with pytest.raises(UserError, match="clearance_pref_m"):
+        load_frontier_config(bad)

@@ -1,0 +1,98 @@
+"""Occupancy grid: the inverse sensor model on synthetic scans, and its configuration."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from leafkit import scan_corridor, scan_from_points
+from mazebt.errors import UserError
+from mazebt.world_model.occupancy import (FREE, OCCUPIED, UNKNOWN, OccupancyGrid,
+                                          load_occupancy_config)
+
+
+def _cls(g: OccupancyGrid, x: float, y: float) -> int:
+    iy, ix = g.cell_of(x, y)
+    return int(g.classes()[iy, ix])
+
+
+def test_corridor_scan_frees_the_corridor_and_marks_the_walls():
+    g = OccupancyGrid(centre=(0.0, 0.0))
+    scan = scan_corridor(1.0, front=3.0)
+    for _ in range(3):
+        g.integrate((0.0, 0.0, 0.0), scan)
+    assert _cls(g, 1.0, 0.0) == FREE
+    assert _cls(g, 2.0, 0.3) == FREE
+    assert _cls(g, 1.0, 0.51) == OCCUPIED or _cls(g, 1.0, 0.49) == OCCUPIED
+    assert _cls(g, 3.01, 0.0) == OCCUPIED or _cls(g, 2.99, 0.0) == OCCUPIED
+    assert _cls(g, 1.0, 1.0) == UNKNOWN          # behind the wall
+    assert _cls(g, -1.0, 0.0) == UNKNOWN         # behind the robot (outside the field of view)
+
+
+def test_pose_places_the_scan_in_the_map_frame():
+    g = OccupancyGrid(centre=(0.0, 0.0))
+    scan = scan_corridor(1.0, front=2.0)
+    for _ in range(3):
+        g.integrate((1.0, 2.0, math.pi / 2), scan)   # facing north from (1, 2)
+    assert _cls(g, 1.0, 3.0) == FREE
+    assert OCCUPIED in (_cls(g, 1.0, 3.99), _cls(g, 1.0, 4.01))
+    assert OCCUPIED in (_cls(g, 1.49, 3.0), _cls(g, 1.51, 3.0))
+
+
+def test_a_wall_that_appears_flips_free_cells_within_a_few_scans():
+    g = OccupancyGrid(centre=(0.0, 0.0))
+    open_scan = scan_corridor(1.0, front=5.0)
+    for _ in range(20):
+        g.integrate((0.0, 0.0, 0.0), open_scan)
+    assert _cls(g, 1.5, 0.0) == FREE
+    closed = scan_corridor(1.0, front=1.5)
+    for _ in range(5):
+        g.integrate((0.0, 0.0, 0.0), closed)
+    assert OCCUPIED in (_cls(g, 1.49, 0.0), _cls(g, 1.51, 0.0))
+
+
+def test_no_return_clears_only_part_of_the_line():
+    g = OccupancyGrid(centre=(0.0, 0.0))
+    scan = scan_from_points(lambda a: np.full_like(a, np.inf))
+    for _ in range(3):
+        g.integrate((0.0, 0.0, 0.0), scan)
+    reach = g.config.no_return_free_m
+    assert _cls(g, reach - 0.2, 0.0) == FREE
+    assert _cls(g, reach + 0.3, 0.0) == UNKNOWN
+
+
+def test_window_spans_what_was_touched():
+    g = OccupancyGrid(centre=(0.0, 0.0))
+    assert g.window() is None
+    g.integrate((0.0, 0.0, 0.0), scan_corridor(1.0, front=2.0))
+    iy0, iy1, ix0, ix1 = g.window(margin=0)
+    x0, y0 = g.centre_of(iy0, ix0)
+    x1, y1 = g.centre_of(iy1 - 1, ix1 - 1)
+    assert x1 == pytest.approx(2.0, abs=0.1) and y0 == pytest.approx(-0.5, abs=0.1)
+    assert x0 <= 0.0 <= x1 and y0 <= 0.0 <= y1
+
+
+def test_rays_leaving_the_grid_are_dropped():
+    g = OccupancyGrid(load_occupancy_config(), centre=(50.0, 50.0))
+    g.integrate((0.0, 0.0, 0.0), scan_corridor(1.0, front=2.0))   # far outside: nothing to do
+    assert g.window() is None
+
+
+SRC = Path(__file__).parents[1] / "src/mazebt/world_model/occupancy.yaml"
+
+
+@pytest.mark.parametrize("old, new, expect", [
+    ("beam_stride: 2", "beam_strid: 2", "did you mean 'beam_stride'"),
+    ("l_free: -0.4", "l_free: 0.4", "l_free"),
+    ("free_below: -0.3", "free_below: 0.7", "l_min < free_below < occupied_above"),
+    ("cell_m: 0.05", "cell_m: fine", "cell_m"),
+])
+def test_bad_config_is_a_user_error_naming_the_key(tmp_path: Path, old, new, expect):
+    bad = tmp_path / "occ.yaml"
+    bad.write_text(SRC.read_text().replace(old, new))
+    with pytest.raises(UserError) as e:
+        load_occupancy_config(bad)
+    assert expect in str(e.value) and "occ.yaml" in str(e.value)

@@ -1,0 +1,71 @@
+"""Door-sized dead ends found in occupancy grids, in all four directions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gridkit import OCC_L, corridor_x, grid, paint
+from mazebt.world_model.pockets import find_pockets
+
+RULE = dict(end_wall_min_m=0.5, end_wall_max_m=1.5, side_wall_min_m=0.3, tolerance_m=0.1,
+            stand_m=0.4)
+
+
+def _pockets(g):
+    w = g.window()
+    x0, y0 = g.centre_of(w[0], w[2])
+    origin = (float(x0) - g.cell_m / 2, float(y0) - g.cell_m / 2)
+    return find_pockets(g.classes(w), origin, g.cell_m, **RULE)
+
+
+def _dead_end(width=1.0, length=2.0):
+    """An x-aligned corridor from 0 to ``length``, closed at its east end."""
+    g = grid()
+    corridor_x(g, 0.0, length, 0.0, width)
+    paint(g, length, -width / 2 - 0.05, length + 0.05, width / 2 + 0.05, OCC_L)
+    return g
+
+
+@pytest.mark.parametrize("width", [0.5, 1.0, 1.5])
+def test_a_dead_end_of_door_size_is_found_with_its_stand_point(width):
+    found = _pockets(_dead_end(width))
+    east = [p for p in found if p.facing_rad == 0.0]
+    assert len(east) == 1
+    p = east[0]
+    assert p.xy[0] == pytest.approx(2.0 - 0.4, abs=0.06)
+    assert p.xy[1] == pytest.approx(0.0, abs=0.06)
+    assert p.width_m == pytest.approx(width, abs=0.1)
+
+
+def test_too_wide_an_end_is_no_door():
+    assert [p for p in _pockets(_dead_end(2.0)) if p.facing_rad == 0.0] == []
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_all_four_directions(k):
+    g = _dead_end(1.0)
+    g.log_odds[:] = np.rot90(g.log_odds, k)        # the same dead end turned by k quarters
+    g.bounds = (0, g.n, 0, g.n)
+    found = _pockets(g)
+    assert len(found) == 1
+    facing = found[0].facing_rad
+    # rot90 turns index space counter-clockwise: with y up that is clockwise in the map.
+    assert math.remainder(facing + k * math.pi / 2, math.tau) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_an_l_bend_and_a_t_are_not_dead_ends():
+    g = grid()
+    corridor_x(g, 0.0, 2.0, 0.0, 1.0)
+    paint(g, 2.0, -0.55, 2.05, 0.5, OCC_L)           # east end wall ...
+    paint(g, 1.0, 0.45, 2.0, 0.55, -1.5)             # ... but the north wall opens: an L
+    paint(g, 1.0, 0.55, 2.0, 2.0, -1.5)
+    assert [p for p in _pockets(g) if p.facing_rad == 0.0] == []
+
+
+def test_a_straight_wall_seen_sideways_is_no_door():
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 3.0)                # a wide hall, no end walls
+    assert _pockets(g) == []
