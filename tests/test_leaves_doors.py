@@ -48,3 +48,24 @@ def test_wait_door_open_restarts_its_clock_when_reentered():
     tick(leaf)
     b.put(time=8.0)
     assert tick(leaf) == Status.RUNNING
+
+
+def _dead_end_with_wall_at(x: float):
+    import dataclasses
+
+    import numpy as np
+    ys = np.linspace(-0.4, 0.4, 41)
+    pts = np.column_stack([np.full_like(ys, x), ys])
+    return dataclasses.replace(perception(JunctionKind.DEAD_END, distance=0.3), points=pts)
+
+
+def test_wait_door_open_succeeds_when_the_free_distance_ahead_grows():
+    # The door opens onto another dead end: the junction stays DEAD_END, but the wall recedes.
+    b = Board()
+    b.put(perception=_dead_end_with_wall_at(0.4))
+    leaf = WaitDoorOpen(timeout=5.0, opened_by=0.3)
+    assert tick(leaf) == Status.RUNNING
+    b.put(perception=_dead_end_with_wall_at(0.6), time=1.0)
+    assert tick(leaf) == Status.RUNNING            # 0.2 m: not yet
+    b.put(perception=_dead_end_with_wall_at(1.6), time=2.0)
+    assert tick(leaf) == Status.SUCCESS and b.command == STOP

@@ -15,6 +15,9 @@ tree:
     - subtree: maze_task
     - leaf: safety_guard
       name: Safety
+      # Turning on the spot to face a path behind sweeps the rear corners through the blind
+      # cone: remember what was seen there for longer than the default.
+      params: {memory_s: 6.0}
 subtrees:
   maze_task:
     selector: {name: SolveMaze, memory: false}

@@ -7,6 +7,7 @@ robot software never sees what the harness sees.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import sys
@@ -19,7 +20,8 @@ from typing import Callable
 import numpy as np
 import py_trees
 
-from mazebt.bt import display
+from mazebt.bt import display, keys
+from mazebt.bt.leaf import tree_reads
 from mazebt.bt.loader import build, load_tree
 from mazebt.motion.config import load_motion_config
 from mazebt.robot.config import RobotConfig, load_robot_config
@@ -28,7 +30,7 @@ from mazebt.simulator import SimRobot, Simulator, World, load_sim_config, load_w
 from mazebt.simulator.config import SimConfig
 from mazebt.supervisor import Supervisor, SupervisorLog
 from mazebt.vision import load_vision_config, perceive
-from mazebt.world_model.model import WorldModel
+from mazebt.world_model.model import WorldModel, load_world_model_config
 
 TREES_DIR = DATA / "trees"
 DEFAULT_TREE = "maze"
@@ -96,7 +98,9 @@ def run(
     py_trees.blackboard.Blackboard.clear()
     root = build(spec, clock=robot.now)
     vision_config = load_vision_config()
-    world_model = WorldModel()
+    # The occupancy grid (and its door candidates) only for trees that read it.
+    world_model = WorldModel(dataclasses.replace(load_world_model_config(),
+                                                 occupancy=tree_reads(root, keys.OCCUPANCY)))
     supervisor = Supervisor(robot, root, lambda scan: perceive(scan, vision_config),
                             robot_config, load_motion_config(), world_model=world_model,
                             snapshot=snapshots)

@@ -361,3 +361,11 @@ def _type_error(param: Param | None, value: Any) -> Exception | None:
     except (TypeError, ValueError) as exc:
         return exc
     return None
+
+
+def tree_reads(root, key: Key) -> bool:
+    """Whether any leaf of the tree below ``root`` declares that it reads ``key``.
+
+    The harness asks this to keep only the world-model parts a tree uses (the occupancy grid).
+    """
+    return any(key in getattr(type(node), "READS", ()) for node in root.iterate())

@@ -53,6 +53,7 @@ class PathParams:
     corner_angle: float
     decel: float
     goal_tolerance: float
+    turn_first: float
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,8 @@ path:                     # following a planned path (the frontier solver's)
   corner_angle: 1.5       # [rad]: a right-angle bend
   decel: 0.6              # planned deceleration toward the goal and into bends [m/s^2]
   goal_tolerance: 0.10    # within this of the path's end the path is done [m]
+  turn_first: 1.75        # carrot more than this off the heading [rad] (100 deg, the laser sees
+                          # 115 deg either side): turn on the spot before driving on
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]

@@ -11,8 +11,9 @@ d ahead where the path turns by theta allows
 
     v <= sqrt(v_c(theta)^2 + 2 b d),      v_c = v_corner + (v_max - v_corner) * max(0, 1 - theta / theta_c),
 
-and the goal at distance r allows v <= sqrt(2 b r) (b the planned deceleration). While the base
-still faces away from where it drives (the blind cone behind the laser) it drives slower.
+and the goal at distance r allows v <= sqrt(2 b r) (b the planned deceleration). Toward the edge
+of the laser's field of view the base drives slower, and when the carrot lies more than
+``turn_first`` off its heading (in or near the blind cone behind the laser) it only turns.
 """
 
 from __future__ import annotations
@@ -73,8 +74,10 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
             max(0.0, 1.0 - theta / params.corner_angle)
         v = min(v, math.sqrt(vc * vc + 2.0 * params.decel * max(ahead, 0.0)))
     err = math.remainder(phi - a, math.tau)
-    if abs(err) > 1.2:  # facing away: the laser does not see where the base goes
-        v *= max(0.2, (math.pi - abs(err)) / (math.pi - 1.2))
+    if abs(err) > params.turn_first:
+        v = 0.0  # the way on lies in the laser's blind cone: turn to see it before driving
+    elif abs(err) > 1.2:  # toward the edge of the field of view: slower
+        v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - 1.2))
     omega = max(-omega_max, min(omega_max, k_heading * err))
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining
 

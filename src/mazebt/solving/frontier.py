@@ -50,6 +50,7 @@ class FrontierConfig:
     narrow_cost: float
     min_frontier_cells: int
     max_hole_cells: int
+    coarsen: int
     heading_cost_m: float
     keep_goal_m: float
     door_cost_m: float
@@ -78,10 +79,11 @@ def _default() -> FrontierConfig:
 def _load(path: Path) -> FrontierConfig:
     data, source = yamlsource.load(path)
     c = Checker(source)
-    top = c.mapping((), data, list(_NUMBERS) + ["min_frontier_cells", "max_hole_cells"])
+    top = c.mapping((), data, list(_NUMBERS) + ["min_frontier_cells", "max_hole_cells",
+                                                "coarsen"])
     c.raise_if_any()
     values = {k: c.number((k,), top[k], minimum=0.0) for k in _NUMBERS}
-    for key in ("min_frontier_cells", "max_hole_cells"):
+    for key in ("min_frontier_cells", "max_hole_cells", "coarsen"):
         values[key] = c.integer((key,), top[key], minimum=1)
     c.raise_if_any()
     if values["clearance_pref_m"] <= values["clearance_min_m"]:
@@ -139,6 +141,24 @@ _STEPS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.
 _CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
 
 
+@dataclass(frozen=True)
+class _Lattice:
+    """The cells planned on: lower-left corner (x0, y0) of cell (0, 0), cell side h, shape."""
+
+    x0: float
+    y0: float
+    h: float
+    rows: int
+    cols: int
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        return int(math.floor((y - self.y0) / self.h)), int(math.floor((x - self.x0) / self.h))
+
+    def xy(self, flat: np.ndarray | int):
+        r, c = np.divmod(np.asarray(flat), self.cols)
+        return self.x0 + (c + 0.5) * self.h, self.y0 + (r + 0.5) * self.h
+
+
 def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
          doors: tuple[DoorSite, ...] = (), config: FrontierConfig | None = None,
          previous: Target | None = None) -> Plan | None:
@@ -156,25 +176,21 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         The plan, or None when no frontier and no door candidate can be reached.
     """
     cfg = config or load_frontier_config()
-    win = grid.window(margin=2)
+    win = grid.window(margin=2 * cfg.coarsen)
     if win is None:
         return None
-    cls = grid.classes(win)
-    _fill_holes(cls, cfg.max_hole_cells)
-    h = grid.cell_m
-    clearance = ndimage.distance_transform_edt(cls != OCCUPIED) * h
+    cls, clearance, lat = _planning_cells(grid, win, cfg)
     trav = (cls == FREE) & (clearance >= cfg.clearance_min_m)
-    rows, cols = trav.shape
-    s_cell = _start_cell(grid, win, trav, start, cfg.start_search_m)
+    rows, cols = lat.rows, lat.cols
+    s_cell = _start_cell(lat, trav, start, cfg.start_search_m)
     if s_cell is None:
         return None
     span = cfg.clearance_pref_m - cfg.clearance_min_m
     factor = 1.0 + cfg.narrow_cost * np.clip((cfg.clearance_pref_m - clearance) / span, 0.0, 1.0)
-    dist, pred = _dijkstra(trav, factor, s_cell[0] * cols + s_cell[1], h)  # flat, per cell
+    dist, pred = _dijkstra(trav, factor, s_cell, lat.h)  # flat, per cell
 
     candidates: list[tuple[float, Target, int]] = []
-    unknown = cls == UNKNOWN
-    near_unknown = ndimage.binary_dilation(unknown, structure=_CROSS)
+    near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
     frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
     if frontier.any():
         labels, n = ndimage.label(frontier, structure=np.ones((3, 3), dtype=bool))
@@ -184,20 +200,20 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         # The cheapest cell of each group: sort by cost, keep each label's first occurrence.
         order = idx[np.argsort(dist[idx], kind="stable")]
         _, first = np.unique(flat_labels[order], return_index=True)
+        min_cells = max(1, int(math.ceil(cfg.min_frontier_cells / cfg.coarsen)))
         for cell in order[first]:
             lab = flat_labels[cell]
-            if sizes[lab] < cfg.min_frontier_cells:
+            if sizes[lab] < min_cells:
                 continue
-            xy = _xy(grid, win, cell, cols)
+            x, y = lat.xy(cell)
+            xy = (float(x), float(y))
             score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg)
             if previous is not None and previous.kind == "frontier" and \
                     math.dist(previous.xy, xy) < 0.5:
                 score -= cfg.keep_goal_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
     for door in doors:
-        iy, ix = grid.cell_of(*door.xy)
-        iy, ix = iy - win[0], ix - win[2]
-        cell = _nearest_reached(dist, iy, ix, rows, cols, radius=int(0.3 / h))
+        cell = _nearest_reached(dist, lat, door.xy, radius=int(math.ceil(0.3 / lat.h)))
         if cell is None:
             continue
         score = float(dist[cell]) + cfg.door_cost_m
@@ -205,11 +221,36 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     if not candidates:
         return None
     score, target, cell = min(candidates, key=lambda c: c[0])
-    path = _path(grid, win, pred, cell, cols, cfg.path_step_m)
+    path = _path(lat, pred, cell, cfg.path_step_m)
     if target.kind == "door":
         path = np.vstack([path, np.asarray(target.xy)[None, :]])
     length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
     return Plan(target, path, length)
+
+
+def _planning_cells(grid: OccupancyGrid, win, cfg: FrontierConfig):
+    """Classes and wall clearance [m] of the cells planned on, and their lattice.
+
+    Clearance is measured on the grid's own cells; with ``coarsen = f`` the planner works on
+    f x f blocks: occupied if any cell is, free if all are, unknown otherwise, and the block's
+    clearance is its cells' smallest (never optimistic).
+    """
+    fine = grid.classes(win)
+    _fill_holes(fine, cfg.max_hole_cells)
+    h = grid.cell_m
+    clear = ndimage.distance_transform_edt(fine != OCCUPIED) * h
+    x0, y0 = grid.origin[0] + win[2] * h, grid.origin[1] + win[0] * h
+    f = cfg.coarsen
+    if f == 1:
+        return fine, clear, _Lattice(x0, y0, h, *fine.shape)
+    rows, cols = fine.shape[0] // f, fine.shape[1] // f
+    fine, clear = fine[:rows * f, :cols * f], clear[:rows * f, :cols * f]
+    blocks = fine.reshape(rows, f, cols, f)
+    cls = np.full((rows, cols), UNKNOWN, dtype=np.uint8)
+    cls[(blocks == FREE).all(axis=(1, 3))] = FREE
+    cls[(blocks == OCCUPIED).any(axis=(1, 3))] = OCCUPIED
+    clearance = clear.reshape(rows, f, cols, f).min(axis=(1, 3))
+    return cls, clearance, _Lattice(x0, y0, h * f, rows, cols)
 
 
 def _fill_holes(cls: np.ndarray, max_cells: int) -> None:
@@ -226,13 +267,12 @@ def _fill_holes(cls: np.ndarray, max_cells: int) -> None:
     cls[small[labels]] = FREE
 
 
-def _start_cell(grid: OccupancyGrid, win, trav: np.ndarray, start, radius_m: float):
-    """The robot's cell, or the nearest traversable cell within ``radius_m`` (None if none)."""
-    iy, ix = grid.cell_of(*start)
-    iy, ix = iy - win[0], ix - win[2]
-    rows, cols = trav.shape
-    r = max(1, int(radius_m / grid.cell_m))
-    y0, y1, x0, x1 = max(0, iy - r), min(rows, iy + r + 1), max(0, ix - r), min(cols, ix + r + 1)
+def _start_cell(lat: _Lattice, trav: np.ndarray, start, radius_m: float) -> int | None:
+    """The robot's cell, or the nearest traversable cell within ``radius_m`` (flat; None if none)."""
+    iy, ix = lat.cell(*start)
+    r = max(1, int(math.ceil(radius_m / lat.h)))
+    y0, y1 = max(0, iy - r), min(lat.rows, iy + r + 1)
+    x0, x1 = max(0, ix - r), min(lat.cols, ix + r + 1)
     if y0 >= y1 or x0 >= x1:
         return None
     sub = trav[y0:y1, x0:x1]
@@ -240,7 +280,7 @@ def _start_cell(grid: OccupancyGrid, win, trav: np.ndarray, start, radius_m: flo
         return None
     yy, xx = np.nonzero(sub)
     k = int(np.argmin((yy + y0 - iy) ** 2 + (xx + x0 - ix) ** 2))
-    return int(yy[k] + y0), int(xx[k] + x0)
+    return int((yy[k] + y0) * lat.cols + xx[k] + x0)
 
 
 def _dijkstra(trav: np.ndarray, factor: np.ndarray, source: int, h: float):
@@ -265,23 +305,19 @@ def _dijkstra(trav: np.ndarray, factor: np.ndarray, source: int, h: float):
     return dist, pred
 
 
-def _nearest_reached(dist: np.ndarray, iy: int, ix: int, rows: int, cols: int, radius: int):
-    """The reachable cell nearest to (iy, ix) within ``radius`` cells (flat index), or None."""
-    y0, y1 = max(0, iy - radius), min(rows, iy + radius + 1)
-    x0, x1 = max(0, ix - radius), min(cols, ix + radius + 1)
+def _nearest_reached(dist: np.ndarray, lat: _Lattice, xy, radius: int) -> int | None:
+    """The reachable cell nearest to map point ``xy`` within ``radius`` cells (flat), or None."""
+    iy, ix = lat.cell(*xy)
+    y0, y1 = max(0, iy - radius), min(lat.rows, iy + radius + 1)
+    x0, x1 = max(0, ix - radius), min(lat.cols, ix + radius + 1)
     if y0 >= y1 or x0 >= x1:
         return None
-    sub = np.isfinite(dist.reshape(rows, cols)[y0:y1, x0:x1])
+    sub = np.isfinite(dist.reshape(lat.rows, lat.cols)[y0:y1, x0:x1])
     if not sub.any():
         return None
     yy, xx = np.nonzero(sub)
     k = int(np.argmin((yy + y0 - iy) ** 2 + (xx + x0 - ix) ** 2))
-    return int((yy[k] + y0) * cols + xx[k] + x0)
-
-
-def _xy(grid: OccupancyGrid, win, cell: int, cols: int) -> tuple[float, float]:
-    x, y = grid.centre_of(cell // cols + win[0], cell % cols + win[2])
-    return float(x), float(y)
+    return int((yy[k] + y0) * lat.cols + xx[k] + x0)
 
 
 def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:
@@ -292,17 +328,15 @@ def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:
     return cfg.heading_cost_m * turn / math.pi
 
 
-def _path(grid: OccupancyGrid, win, pred: np.ndarray, cell: int, cols: int,
-          step_m: float) -> np.ndarray:
+def _path(lat: _Lattice, pred: np.ndarray, cell: int, step_m: float) -> np.ndarray:
     """The cell chain from the start to ``cell`` as map points, thinned to about ``step_m``."""
     chain = [cell]
     while pred[chain[-1]] >= 0:
         chain.append(int(pred[chain[-1]]))
     chain.reverse()
-    c = np.asarray(chain)
-    x, y = grid.centre_of(c // cols + win[0], c % cols + win[2])
+    x, y = lat.xy(np.asarray(chain))
     pts = np.column_stack([x, y])
-    keep = max(1, int(round(step_m / grid.cell_m)))
+    keep = max(1, int(round(step_m / lat.h)))
     idx = list(range(0, len(pts), keep))
     if idx[-1] != len(pts) - 1:
         idx.append(len(pts) - 1)

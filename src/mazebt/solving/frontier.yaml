@@ -5,8 +5,11 @@ clearance_min_m: 0.16     # cells nearer a wall than this are not driven through
                           # short side (0.1 m, driving sideways) plus a margin for map smear [m]
 clearance_pref_m: 0.40    # paths keep at least this far from walls where there is room [m]
 narrow_cost: 2.0          # a step at clearance_min costs (1 + narrow_cost) times its length
-min_frontier_cells: 6     # smaller frontier groups are not worth a drive
-max_hole_cells: 40        # unknown islands up to this size (0.1 m^2) are gaps between beams
+coarsen: 2                # plan on 2 x 2 blocks of grid cells (10 cm): a quarter of the work
+min_frontier_cells: 1     # smaller frontier groups (grid cells) are not worth a drive: 1 keeps
+                          # every one (a corridor seen at a grazing angle may show only one)
+max_hole_cells: 12        # unknown islands up to this size (0.03 m^2) are gaps between beams;
+                          # larger ones may be the shadow of a wall end, worth a look
 heading_cost_m: 1.0       # turning round to reach a frontier costs this much extra [m]
 keep_goal_m: 1.0          # the frontier already aimed at gets this bonus: no dithering [m]
 door_cost_m: 6.0          # a door candidate competes with frontiers at this extra cost [m]

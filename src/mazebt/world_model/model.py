@@ -53,6 +53,7 @@ class WorldModelConfig:
     occupancy: bool
     door_merge_m: float
     door_search_every: int
+    door_search_radius_m: float
     door_stand_m: float
 
 
@@ -70,7 +71,8 @@ def _load(path: Path) -> WorldModelConfig:
     data, source = yamlsource.load(path)
     c = Checker(source)
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
-                                   "door_merge_m", "door_search_every", "door_stand_m"])
+                                   "door_merge_m", "door_search_every", "door_search_radius_m",
+                                   "door_stand_m"])
     c.raise_if_any()
     for key in ("localisation", "occupancy"):
         if not isinstance(top[key], bool):
@@ -80,9 +82,10 @@ def _load(path: Path) -> WorldModelConfig:
     merge = c.number(("door_merge_m",), top["door_merge_m"], positive=True)
     every = c.integer(("door_search_every",), top["door_search_every"], minimum=1)
     stand = c.number(("door_stand_m",), top["door_stand_m"], positive=True)
+    radius = c.number(("door_search_radius_m",), top["door_search_radius_m"], positive=True)
     c.raise_if_any()
     return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], merge, every,
-                            stand)
+                            radius, stand)
 
 
 class WorldModel:
@@ -169,9 +172,10 @@ class WorldModel:
                 self.occupancy = OccupancyGrid(centre=self.pose[:2])
                 self.bb.occupancy = self.occupancy
             self.occupancy.integrate(self.pose, scan)
-            self._note_door(perception)
             if self.occupancy.scans % self.config.door_search_every == 0:
                 self._search_doors()
+        if self.config.occupancy:
+            self._note_door(perception)
         self.bb.pose = self.pose
         self.bb.odometry_m = self.odometry_m
 
@@ -189,6 +193,12 @@ class WorldModel:
         grid = self.occupancy
         win = grid.window()
         if win is None:
+            return
+        # Only around the robot: farther pockets were searched when the robot was near them.
+        iy, ix = grid.cell_of(self.pose[0], self.pose[1])
+        r = int(self.config.door_search_radius_m / grid.cell_m)
+        win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r), min(win[3], ix + r))
+        if win[0] >= win[1] or win[2] >= win[3]:
             return
         d = self._door_rule
         x0, y0 = grid.centre_of(win[0], win[2])

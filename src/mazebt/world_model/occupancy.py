@@ -109,7 +109,6 @@ class OccupancyGrid:
         self.scans = 0
         # Row/column span of every cell ever touched, so planners can work on that window only.
         self.bounds: tuple[int, int, int, int] | None = None
-        self._steps = np.arange(0.0, c.free_range_m, c.cell_m)
         self._trig_key: tuple | None = None
         self._cos = self._sin = None
 
@@ -150,28 +149,42 @@ class OccupancyGrid:
         ux = ca * self._cos - sa * self._sin
         uy = sa * self._cos + ca * self._sin
         valid = (r >= scan.range_min) & (r <= scan.range_max) & np.isfinite(r)
-        # Free length per beam: up to one cell short of the return, or no_return_free_m.
+        # Free length per beam: up to one cell short of the return, or no_return_free_m; the
+        # samples (one per cell length) are generated for what each beam needs only.
         free_len = np.where(valid, np.minimum(r - c.cell_m, c.free_range_m), c.no_return_free_m)
-        s = self._steps
-        mask = s[None, :] < free_len[:, None]
-        px = x + ux[:, None] * s[None, :]
-        py = y + uy[:, None] * s[None, :]
-        self._add(px[mask], py[mask], c.l_free)
-        self._add(x + ux[valid] * r[valid], y + uy[valid] * r[valid], c.l_hit)
+        n = np.maximum(0, np.ceil(free_len / c.cell_m)).astype(np.intp)
+        beam = np.repeat(np.arange(r.size), n)
+        first = np.repeat(np.cumsum(n) - n, n)
+        k = np.arange(beam.size) - first               # sample index along its beam
+        # In cell units: cell = floor(p0 + k * u), one cell length per sample.
+        gx, gy = (x - self.origin[0]) / self.cell_m, (y - self.origin[1]) / self.cell_m
+        self._add(gx + ux[beam] * k, gy + uy[beam] * k, c.l_free)
+        rv = r[valid] / self.cell_m
+        self._add(gx + ux[valid] * rv, gy + uy[valid] * rv, c.l_hit)
         self.scans += 1
 
-    def _add(self, px: np.ndarray, py: np.ndarray, delta: float) -> None:
-        ix = np.floor((px - self.origin[0]) / self.cell_m).astype(np.intp)
-        iy = np.floor((py - self.origin[1]) / self.cell_m).astype(np.intp)
-        ok = (ix >= 0) & (ix < self.n) & (iy >= 0) & (iy < self.n)
-        ix, iy = ix[ok], iy[ok]
-        if ix.size == 0:
+    def _add(self, fx: np.ndarray, fy: np.ndarray, delta: float) -> None:
+        """Add ``delta`` once to each cell holding a point given in cell units."""
+        if fx.size == 0:
             return
+        ix = fx.astype(np.intp)          # truncation = floor inside the grid (coordinates > 0)
+        iy = fy.astype(np.intp)
+        lo_x, hi_x, lo_y, hi_y = fx.min(), fx.max(), fy.min(), fy.max()
+        if lo_x < 0 or lo_y < 0 or hi_x >= self.n or hi_y >= self.n:
+            ok = (fx >= 0) & (fx < self.n) & (fy >= 0) & (fy < self.n)
+            ix, iy = ix[ok], iy[ok]
+            if ix.size == 0:
+                return
+            lo_x, hi_x, lo_y, hi_y = max(lo_x, 0), min(hi_x, self.n - 1), max(lo_y, 0), \
+                min(hi_y, self.n - 1)
         flat = iy * self.n + ix
         lo = self.log_odds.reshape(-1)
-        # Fancy-index += applies once per distinct cell: one scan is one piece of evidence.
-        lo[flat] = np.clip(lo[flat] + delta, self.config.l_min, self.config.l_max)
-        b = (int(iy.min()), int(iy.max()) + 1, int(ix.min()), int(ix.max()) + 1)
+        # Fancy-index assignment writes once per distinct cell: one scan is one piece of evidence.
+        if delta < 0:
+            lo[flat] = np.maximum(lo[flat] + delta, self.config.l_min)
+        else:
+            lo[flat] = np.minimum(lo[flat] + delta, self.config.l_max)
+        b = (int(lo_y), int(hi_y) + 1, int(lo_x), int(hi_x) + 1)
         self.bounds = b if self.bounds is None else (
             min(b[0], self.bounds[0]), max(b[1], self.bounds[1]),
             min(b[2], self.bounds[2]), max(b[3], self.bounds[3]))

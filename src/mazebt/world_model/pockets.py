@@ -103,16 +103,18 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     # two pockets must keep them apart).
     gap = ~face[1:-1] & face[:-2] & face[2:] & (side[1:-1] < side_fraction)
     face[1:-1] |= gap
-    cols_with = np.flatnonzero(face.any(axis=0))
-    for col in cols_with:
-        col_face = face[:, col]
-        d = np.diff(np.concatenate([[0], col_face.astype(np.int8), [0]]))
-        starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
-        for r0, r1 in zip(starts, ends):
-            n = r1 - r0 + 1
-            if not lo <= n <= hi:
-                continue
-            below = side[max(0, r0 - 2):r0, col].max(initial=0.0)
-            above = side[r1 + 1:min(rows, r1 + 3), col].max(initial=0.0)
-            if below >= side_fraction and above >= side_fraction:
-                yield (r0 + r1) // 2, int(col), int(r0), int(r1)
+    # Runs down each column, all columns at once: +1 where a run starts, -1 after it ends.
+    edges = np.diff(np.vstack([np.zeros((1, cols), np.int8), face.astype(np.int8),
+                               np.zeros((1, cols), np.int8)]), axis=0)
+    sc, sr = np.nonzero(edges.T == 1)      # column-major: starts and ends pair up in order
+    _, er = np.nonzero(edges.T == -1)
+    er = er - 1
+    n = er - sr + 1
+    ok = (n >= lo) & (n <= hi)
+    sc, sr, er = sc[ok], sr[ok], er[ok]
+    pad = np.vstack([np.zeros((2, cols), np.float32), side, np.zeros((2, cols), np.float32)])
+    below = np.maximum(pad[sr, sc], pad[sr + 1, sc])          # rows r0-2, r0-1
+    above = np.maximum(pad[er + 3, sc], pad[er + 4, sc])      # rows r1+1, r1+2
+    walled = (below >= side_fraction) & (above >= side_fraction)
+    for r0, r1, col in zip(sr[walled], er[walled], sc[walled]):
+        yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1)

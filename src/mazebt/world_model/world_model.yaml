@@ -7,4 +7,5 @@ fix_sigma_m: 0.05     # with localisation: a pose this certain (1 sigma) counts 
 occupancy: true      # keep an occupancy grid (occupancy.yaml) for the frontier solver
 door_merge_m: 0.6     # a door candidate seen this close to a known one is the same door [m]
 door_search_every: 10 # look for door-sized dead ends in the grid every n-th scan
+door_search_radius_m: 3.0  # ... within this of the robot (the laser saw farther ones when near) [m]
 door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]

@@ -12,6 +12,7 @@ from py_trees.common import Status
 from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
+from mazebt.motion.corridor import front_distance
 from mazebt.robot.messages import STOP
 from mazebt.vision.perception import JunctionKind, Opening
 
@@ -33,17 +34,29 @@ class RequestDoor(Leaf):
 class WaitDoorOpen(Leaf):
     """Stand still until the way ahead opens; FAILURE after ``timeout`` seconds.
 
-    The door counts as open when the decision point ahead is no longer a dead end, or the
-    front is open.
+    The door counts as open when the decision point ahead is no longer a dead end (or the front
+    is open), or when the free distance straight ahead has grown by ``opened_by`` since the wait
+    began (a door that opens onto another dead end or a bend).
     """
 
     TYPE = "wait_door_open"
     READS = (keys.PERCEPTION, keys.TIME)
     WRITES = (keys.COMMAND,)
-    PARAMS = (Param("timeout", float, 8.0, "seconds to wait before giving up", minimum=0.0),)
+    PARAMS = (Param("timeout", float, 8.0, "seconds to wait before giving up", minimum=0.0),
+              Param("opened_by", float, 0.3, "growth of the free distance ahead that means the "
+                    "door opened [m]", minimum=0.0),
+              Param("half_width", float, 0.15, "half width of the band straight ahead whose "
+                    "nearest return is the free distance [m]", minimum=0.0))
 
     def initialise(self) -> None:
         self._start = self.get("time", 0.0)
+        self._front0 = self._front()
+
+    def _front(self) -> float | None:
+        perception = self.get("perception")
+        if perception is None or perception.points is None:
+            return None
+        return front_distance(perception.points, self.p.half_width)
 
     def update(self) -> Status:
         self.set("command", STOP)
@@ -54,6 +67,11 @@ class WaitDoorOpen(Leaf):
                     j.kind is JunctionKind.CORRIDOR or Opening.FRONT in j.openings):
                 self.feedback_message = "door open"
                 return Status.SUCCESS
+        front = self._front()
+        if front is not None and self._front0 is not None and \
+                front >= self._front0 + self.p.opened_by:
+            self.feedback_message = f"door open: {front:.2f} m free ahead"
+            return Status.SUCCESS
         waited = self.get("time", 0.0) - self._start
         if waited >= self.p.timeout:
             self.feedback_message = f"no door opened in {self.p.timeout:.0f} s"

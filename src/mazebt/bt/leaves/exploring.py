@@ -51,8 +51,8 @@ class Explore(Leaf):
               minimum=0.0),
         Param("door_cost_m", float, None, "extra cost of a door candidate against frontiers [m] "
               "(default: frontier.yaml)", minimum=0.0),
-        Param("give_up_s", float, 3.0, "nothing left to explore for this long: FAILURE [s]",
-              minimum=0.0),
+        Param("give_up_s", float, 6.0, "nothing left to explore for this long: FAILURE [s] (a "
+              "door that just opened takes a few seconds to clear in the grid)", minimum=0.0),
         Param("face_tolerance", float, 0.08, "heading error that counts as facing a door [rad]",
               minimum=0.0),
     )

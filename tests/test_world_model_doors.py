@@ -1,0 +1,65 @@
+"""The world model's occupancy grid and door candidates (graph nodes) from synthetic scans."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from leafkit import perception, scan_corridor
+from mazebt.robot.messages import Odometry
+from mazebt.vision.perception import JunctionKind as K
+from mazebt.world_model.junction_graph import Direction as D
+from mazebt.world_model.junction_graph import OpeningState as S
+from mazebt.world_model.model import WorldModel, load_world_model_config
+
+
+def _model(**changes) -> WorldModel:
+    cfg = dataclasses.replace(load_world_model_config(), localisation=False, **changes)
+    return WorldModel(cfg)
+
+
+def _doors(wm: WorldModel):
+    return [(n, wm.graph.position(n)) for n in wm.graph.nodes
+            if any(r.state is S.DOOR for r in wm.graph.openings(n).values())]
+
+
+def test_a_door_sized_dead_end_in_the_grid_becomes_one_door_node():
+    wm = _model()
+    scan = scan_corridor(1.0, front=2.0)
+    for k in range(30):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+    assert wm.occupancy is not None and wm.bb.occupancy is wm.occupancy
+    doors = _doors(wm)
+    assert len(doors) == 1
+    node, (x, y) = doors[0]
+    assert x == pytest.approx(2.0 - wm.config.door_stand_m, abs=0.08) and y == pytest.approx(0.0,
+                                                                                             abs=0.08)
+    assert D.E in wm.graph.openings(node)
+
+
+def test_an_open_corridor_gives_no_door():
+    wm = _model()
+    scan = scan_corridor(1.0)
+    for k in range(30):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+    assert _doors(wm) == []
+
+
+def test_vision_door_candidate_is_noted_once_where_the_robot_would_stand():
+    wm = _model()
+    seen = perception(K.DEAD_END, distance=0.7, door=True)
+    for k in range(5):
+        wm.update(seen, Odometry(0.0, 0.0, 0.0, 0.1 * k), None)
+    doors = _doors(wm)
+    assert len(doors) == 1 and doors[0][1] == pytest.approx((0.7, 0.0))
+    assert wm.occupancy is None
+
+
+def test_without_occupancy_no_grid_and_no_door_nodes_are_kept():
+    # The junction-graph trees: their graph holds only the junctions they record themselves.
+    wm = _model(occupancy=False)
+    for k in range(30):
+        wm.update(perception(K.DEAD_END, distance=0.7, door=True),
+                  Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0, front=2.0))
+    assert wm.occupancy is None and wm.bb.occupancy is None and len(wm.graph) == 0
