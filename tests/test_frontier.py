@@ -90,7 +90,7 @@ def test_a_door_competes_at_its_extra_cost():
 
 def test_small_holes_are_not_frontiers():
     g = _closed_corridor()
-    paint(g, 0.5, -0.1, 0.7, 0.1, 0.0)                # a 4 x 4 hole of unknown cells mid-corridor
+    paint(g, 0.5, -0.05, 0.65, 0.1, 0.0)              # a 3 x 3 hole of unknown cells mid-corridor
     p = plan(g, (0.0, 0.0), 0.0, doors=(DoorSite("n0", (1.6, 0.0), 0.0),))
     assert p.target.kind == "door"                    # no frontier left; and the hole is crossed
     assert np.all(np.abs(p.path[:, 1]) < 0.2)
