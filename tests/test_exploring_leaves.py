@@ -104,3 +104,20 @@ def test_door_tried_marks_the_door_node():
 def test_door_tried_without_a_door_target_fails():
     World(_closed_corridor())
     assert tick(DoorTried(opened=True)) == Status.FAILURE
+
+
+def test_stuck_on_a_goal_it_plans_another_and_keeps_away_from_the_first():
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 1.0)              # frontiers at both ends
+    w = World(g, pose=(0.0, 0.0, 0.0))
+    leaf = Explore(stuck_s=2.0, avoid_s=30.0, replan_s=0.5)
+    tick(leaf)
+    first = w.w.target.xy
+    for k in range(1, 30):                           # the guard holds the base: no progress
+        w.put(time=0.1 * k)
+        tick(leaf)
+    assert math.dist(w.w.target.xy, first) > 3.0     # the other end now
+    w.w.pose = (-0.3, 0.0, math.pi)                  # driving there: progress
+    w.put(time=3.5)
+    tick(leaf)
+    assert math.dist(w.w.target.xy, first) > 3.0     # the first stays avoided while avoid_s lasts

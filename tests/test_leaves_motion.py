@@ -188,7 +188,7 @@ def test_safety_guard_remembers_a_wall_in_the_blind_cone_behind():
           odometry=Odometry(0.0, 0.0, math.pi, 0.5), command=BaseReference(-0.5, 0.0, 0.0))
     tick(guard)
     assert b.command_safe.vx > -0.25  # backing into the remembered wall is cut
-    fresh = SafetyGuard(name="no_memory", memory_s=0.0)
+    fresh = SafetyGuard(name="no_memory", memory_m=0.0)
     tick(fresh)
     assert b.command_safe.vx == -0.5  # without memory the wall is invisible
 
@@ -209,7 +209,7 @@ def test_safety_guard_never_lets_one_point_go_deeper():
         return np.minimum(left, front)
 
     b.put(scan=scan_from_points(fn), command=BaseReference(0.0, 0.0, 1.2))
-    tick(SafetyGuard(memory_s=0.0))
+    tick(SafetyGuard(memory_m=0.0))
     assert abs(b.command_safe.omega) < 0.2
 
 
@@ -273,3 +273,30 @@ def test_head_for_way_out_drives_at_the_gap_and_fails_when_it_is_lost():
     b.put(perception=perception())
     assert tick(leaf) == Status.FAILURE
     assert b.command == STOP
+
+
+def test_safety_guard_memory_lasts_while_the_robot_stands_and_fades_with_motion():
+    """Held still, the robot must not forget the wall behind it however long it waits; after
+    driving more than ``memory_m`` the old points are dropped (odometry drift grows with motion)."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    b = Board()
+    guard = SafetyGuard(memory_m=1.0)
+    wall = scan_from_points(lambda a: np.where(np.abs(a) < 1.2, 0.24 / np.maximum(np.cos(a), 1e-3),
+                                               np.inf))
+    b.put(scan=wall, odometry=Odometry(0.0, 0.0, 0.0, 0.0), command=BaseReference(0, 0, 0))
+    tick(guard)
+    empty = scan_from_points(lambda a: np.full_like(a, np.inf)).ranges
+    for k in range(1, 200):                      # 20 s turned round, standing
+        b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, empty, 0.1 * k),
+              odometry=Odometry(0.0, 0.0, math.pi, 0.1 * k), command=BaseReference(-0.5, 0.0, 0.0))
+        tick(guard)
+    assert b.command_safe.vx > -0.25
+    # Driven 1.5 m on (the wall left far behind), then back where it stood: forgotten.
+    for k, x in enumerate((0.5, 1.0, 1.5, 1.0, 0.5, 0.0)):
+        b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, empty, 20.0 + 0.1 * k),
+              odometry=Odometry(-x, 0.0, math.pi, 20.0 + 0.1 * k), command=BaseReference(-0.5, 0, 0))
+        tick(guard)
+    assert b.command_safe.vx == -0.5

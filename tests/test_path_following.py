@@ -64,3 +64,16 @@ def test_a_one_point_path_and_standing_on_the_goal():
     assert cmd.vx > 0 and left == pytest.approx(1.0)
     cmd, left = follow_path((1.0, 0.0, 0.0), np.array([[1.0, 0.0]]), P, **LIM)
     assert (cmd.vx, cmd.vy, cmd.omega) == (0.0, 0.0, 0.0) and left == pytest.approx(0.0)
+
+
+def test_where_the_path_is_narrow_the_base_faces_across_it():
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
+    wide, _ = follow_path((0.0, 0.0, 0.3), path, P, **LIM, clearance=np.array([0.4, 0.4, 0.4]))
+    assert wide.omega < 0                               # turn to face along the path
+    narrow, _ = follow_path((0.0, 0.0, 0.3), path, P, **LIM,
+                            clearance=np.array([0.2, 0.2, 0.4]))
+    assert narrow.omega > 0                             # toward +90 deg, the nearer side
+    across, _ = follow_path((0.0, 0.0, math.pi / 2), path, P, **LIM,
+                            clearance=np.array([0.2, 0.2, 0.2]))
+    assert across.omega == pytest.approx(0.0, abs=1e-9)
+    assert across.vy < -0.3 and abs(across.vx) < 1e-9    # sideways, along the path

@@ -17,7 +17,7 @@ tree:
       name: Safety
       # Turning on the spot to face a path behind sweeps the rear corners through the blind
       # cone: remember what was seen there for longer than the default.
-      params: {memory_s: 6.0}
+      params: {memory_m: 2.0}
 subtrees:
   maze_task:
     selector: {name: SolveMaze, memory: false}

@@ -54,6 +54,7 @@ class PathParams:
     decel: float
     goal_tolerance: float
     turn_first: float
+    sideways_below: float
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,8 @@ path:                     # following a planned path (the frontier solver's)
   goal_tolerance: 0.10    # within this of the path's end the path is done [m]
   turn_first: 1.75        # carrot more than this off the heading [rad] (100 deg, the laser sees
                           # 115 deg either side): turn on the spot before driving on
+  sideways_below: 0.27    # wall clearance along the path below this [m] (the 0.2 m half width
+                          # plus a margin): drive short side first, facing across the path
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]

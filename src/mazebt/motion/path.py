@@ -6,7 +6,8 @@ arc length past the robot's projection onto the path; the base translates straig
     v_map = v * (c - p) / |c - p|,        (v_x, v_y) = R(-a) v_map,
 
 and turns so the laser faces the way it drives, ``omega = K_z * wrap(phi - a)`` with
-``phi = atan2(c - p)``. The speed respects the bends ahead and the goal: a vertex at arc distance
+``phi = atan2(c - p)``; where the path is narrow it faces across it instead (``phi +- pi/2``,
+the 0.2 m short side first), still within the laser's field of view. The speed respects the bends ahead and the goal: a vertex at arc distance
 d ahead where the path turns by theta allows
 
     v <= sqrt(v_c(theta)^2 + 2 b d),      v_c = v_corner + (v_max - v_corner) * max(0, 1 - theta / theta_c),
@@ -27,7 +28,8 @@ from mazebt.robot.messages import BaseReference
 
 
 def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: PathParams,
-                v_max: float, omega_max: float, k_heading: float) -> tuple[BaseReference, float]:
+                v_max: float, omega_max: float, k_heading: float,
+                clearance: np.ndarray | None = None) -> tuple[BaseReference, float]:
     """The base reference that follows ``path`` from ``pose``.
 
     Args:
@@ -36,6 +38,9 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         params: path-following parameters (``motion.yaml`` ``path``).
         v_max, omega_max: the robot's limits [m/s], [rad/s].
         k_heading: heading feedback gain [1/s].
+        clearance: wall clearance at each path point [m]; where it is below
+            ``params.sideways_below`` within ``params.lookahead`` ahead, the base drives with its
+            short side first (heading across the path), which needs half the width.
 
     Returns:
         The reference (robot frame) and the path length left from the robot's projection [m].
@@ -45,6 +50,7 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
     p = np.array([x, y])
     if len(pts) == 1:
         pts = np.vstack([p, pts])
+        clearance = None
     seg = np.diff(pts, axis=0)
     seg_len = np.hypot(seg[:, 0], seg[:, 1])
     s_cum = np.concatenate([[0.0], np.cumsum(seg_len)])
@@ -74,11 +80,19 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
             max(0.0, 1.0 - theta / params.corner_angle)
         v = min(v, math.sqrt(vc * vc + 2.0 * params.decel * max(ahead, 0.0)))
     err = math.remainder(phi - a, math.tau)
+    facing = phi
+    if clearance is not None and len(clearance) == len(pts):
+        near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
+        if near.any() and float(np.min(np.asarray(clearance)[near])) < params.sideways_below:
+            # Narrow: face across the path, on whichever side is nearer the present heading.
+            facing = min((phi + math.pi / 2, phi - math.pi / 2),
+                         key=lambda f: abs(math.remainder(f - a, math.tau)))
+    turn = math.remainder(facing - a, math.tau)
     if abs(err) > params.turn_first:
         v = 0.0  # the way on lies in the laser's blind cone: turn to see it before driving
-    elif abs(err) > 1.2:  # toward the edge of the field of view: slower
-        v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - 1.2))
-    omega = max(-omega_max, min(omega_max, k_heading * err))
+    elif abs(err) > math.pi / 2:  # beyond sideways, toward the edge of the field of view
+        v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - math.pi / 2))
+    omega = max(-omega_max, min(omega_max, k_heading * turn))
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining
 
 

@@ -56,10 +56,11 @@ class FrontierConfig:
     door_cost_m: float
     start_search_m: float
     path_step_m: float
+    avoid_m: float
 
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
-            "keep_goal_m", "door_cost_m", "start_search_m", "path_step_m")
+            "keep_goal_m", "door_cost_m", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -130,11 +131,19 @@ class Target:
 
 @dataclass(frozen=True)
 class Plan:
-    """A target and the path to it: ``(N, 2)`` map-frame points from the robot to the goal."""
+    """A target and the path to it.
+
+    Args:
+        target: where it leads.
+        path: ``(N, 2)`` map-frame points from the robot to the goal.
+        length_m: the path's length [m].
+        clearance: ``(N,)`` wall clearance at each path point [m].
+    """
 
     target: Target
     path: np.ndarray
     length_m: float
+    clearance: np.ndarray
 
 
 _STEPS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)))
@@ -161,7 +170,8 @@ class _Lattice:
 
 def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
          doors: tuple[DoorSite, ...] = (), config: FrontierConfig | None = None,
-         previous: Target | None = None) -> Plan | None:
+         previous: Target | None = None,
+         avoid: tuple[tuple[float, float], ...] = ()) -> Plan | None:
     """The cheapest frontier or door candidate and the path to it.
 
     Args:
@@ -171,6 +181,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         doors: door candidates not yet tried.
         config: solver parameters (packaged defaults when None).
         previous: the target of the last plan (for hysteresis).
+        avoid: goals the robot could not reach lately: targets within ``avoid_m`` are skipped.
 
     Returns:
         The plan, or None when no frontier and no door candidate can be reached.
@@ -207,12 +218,16 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 continue
             x, y = lat.xy(cell)
             xy = (float(x), float(y))
+            if any(math.dist(xy, q) < cfg.avoid_m for q in avoid):
+                continue
             score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg)
             if previous is not None and previous.kind == "frontier" and \
                     math.dist(previous.xy, xy) < 0.5:
                 score -= cfg.keep_goal_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
     for door in doors:
+        if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
+            continue
         cell = _nearest_reached(dist, lat, door.xy, radius=int(math.ceil(0.3 / lat.h)))
         if cell is None:
             continue
@@ -221,11 +236,13 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     if not candidates:
         return None
     score, target, cell = min(candidates, key=lambda c: c[0])
-    path = _path(lat, pred, cell, cfg.path_step_m)
+    path, cells = _path(lat, pred, cell, cfg.path_step_m)
+    clear = clearance.ravel()[cells]
     if target.kind == "door":
         path = np.vstack([path, np.asarray(target.xy)[None, :]])
+        clear = np.append(clear, clear[-1])
     length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
-    return Plan(target, path, length)
+    return Plan(target, path, length, clear)
 
 
 def _planning_cells(grid: OccupancyGrid, win, cfg: FrontierConfig):
@@ -328,8 +345,10 @@ def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:
     return cfg.heading_cost_m * turn / math.pi
 
 
-def _path(lat: _Lattice, pred: np.ndarray, cell: int, step_m: float) -> np.ndarray:
-    """The cell chain from the start to ``cell`` as map points, thinned to about ``step_m``."""
+def _path(lat: _Lattice, pred: np.ndarray, cell: int, step_m: float
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """The cell chain from the start to ``cell`` as map points thinned to about ``step_m``, and
+    their cells (flat)."""
     chain = [cell]
     while pred[chain[-1]] >= 0:
         chain.append(int(pred[chain[-1]]))
@@ -340,4 +359,4 @@ def _path(lat: _Lattice, pred: np.ndarray, cell: int, step_m: float) -> np.ndarr
     idx = list(range(0, len(pts), keep))
     if idx[-1] != len(pts) - 1:
         idx.append(len(pts) - 1)
-    return pts[idx]
+    return pts[idx], np.asarray(chain)[idx]

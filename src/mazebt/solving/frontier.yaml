@@ -15,3 +15,4 @@ keep_goal_m: 1.0          # the frontier already aimed at gets this bonus: no di
 door_cost_m: 6.0          # a door candidate competes with frontiers at this extra cost [m]
 start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
 path_step_m: 0.20         # path points are about this far apart [m]
+avoid_m: 0.5              # a goal the robot got stuck on keeps frontiers this near out of the plan [m]

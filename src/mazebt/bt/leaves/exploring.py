@@ -55,6 +55,10 @@ class Explore(Leaf):
               "door that just opened takes a few seconds to clear in the grid)", minimum=0.0),
         Param("face_tolerance", float, 0.08, "heading error that counts as facing a door [rad]",
               minimum=0.0),
+        Param("stuck_s", float, 4.0, "no progress for this long (the safety guard holding the "
+              "base): give up that goal for a while and plan another [s]", minimum=0.0),
+        Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
+              minimum=0.0),
     )
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
@@ -67,6 +71,9 @@ class Explore(Leaf):
     def initialise(self) -> None:
         self._plan: Plan | None = None
         self._planned_at = -math.inf
+        self._progress: tuple[float, tuple] | None = None   # (time, pose) of the last progress
+        if not hasattr(self, "_avoid"):
+            self._avoid: list[tuple[float, tuple[float, float]]] = []   # (until, goal)
         # Not reset here: the tree re-enters this leaf after it failed, and "nothing left" must
         # stay failed rather than restart its grace period.
         if not hasattr(self, "_empty_since"):
@@ -80,12 +87,17 @@ class Explore(Leaf):
             self.set("command", STOP)
             self.feedback_message = "waiting for the map"
             return Status.RUNNING
+        stuck = self._stuck(now, pose)
         ended = self._plan is not None and math.dist(pose[:2], self._plan.path[-1]) < \
             motion.path.goal_tolerance and self._plan.target.kind == "frontier"
-        if self._plan is None or ended or now - self._planned_at >= self.p.replan_s:
-            previous = self._plan.target if self._plan is not None else None
+        if stuck and self._plan is not None:
+            self._avoid.append((now + self.p.avoid_s, self._plan.target.xy))
+            self.logger.debug(f"stuck: giving up {self._plan.target.xy} for {self.p.avoid_s} s")
+        if self._plan is None or ended or stuck or now - self._planned_at >= self.p.replan_s:
+            previous = self._plan.target if self._plan is not None and not stuck else None
+            self._avoid = [(t, q) for t, q in self._avoid if t > now]
             self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
-                              self._config, previous)
+                              self._config, previous, tuple(q for _, q in self._avoid))
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
@@ -99,7 +111,8 @@ class Explore(Leaf):
         self._empty_since = None
         target = self._plan.target
         lim, k = robot.limits, robot.gains.get("k_z", 1.0)
-        cmd, left = follow_path(pose, self._plan.path, motion.path, lim.v_max, lim.omega_max, k)
+        cmd, left = follow_path(pose, self._plan.path, motion.path, lim.v_max, lim.omega_max, k,
+                                self._plan.clearance)
         if target.kind == "door" and left < motion.path.goal_tolerance:
             err = math.remainder(target.door.facing_rad - pose[2], math.tau)
             if abs(err) <= self.p.face_tolerance:
@@ -111,6 +124,17 @@ class Explore(Leaf):
         self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
                                 f"{self._plan.length_m:.1f} m"
         return Status.RUNNING
+
+    def _stuck(self, now: float, pose) -> bool:
+        """True once the base has made no progress (5 cm or 0.1 rad) for ``stuck_s``."""
+        if self._progress is None or math.dist(pose[:2], self._progress[1][:2]) > 0.05 or \
+                abs(math.remainder(pose[2] - self._progress[1][2], math.tau)) > 0.1:
+            self._progress = (now, pose)
+            return False
+        if now - self._progress[0] >= self.p.stuck_s:
+            self._progress = (now, pose)
+            return True
+        return False
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:

@@ -330,6 +330,9 @@ class HeadForWayOut(_MotionSkill):
         return Status.RUNNING
 
 
+TURN_M_PER_RAD = 0.2  # a radian turned ages remembered points like this much driving [m]
+
+
 @register
 class SafetyGuard(Leaf):
     """Scale the skill's command so the footprint's predicted sweep never touches a wall.
@@ -341,12 +344,17 @@ class SafetyGuard(Leaf):
     TYPE = "safety_guard"
     READS = (keys.COMMAND, keys.SCAN, keys.ODOMETRY, keys.ROBOT_CONFIG, keys.MOTION_CONFIG)
     WRITES = (keys.COMMAND_SAFE,)
-    PARAMS = (Param("memory_s", float, 2.0, "how long points seen before are kept, so the blind "
-                    "cone behind the laser is covered [s]", minimum=0.0),)
+    PARAMS = (Param("memory_m", float, 1.0, "how much motion points seen before are kept for, "
+                    "so the blind cone behind the laser is covered: metres driven plus "
+                    f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),)
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
         super().__init__(name, remap, **params)
-        self._memory = PointMemory(self.p.memory_s)
+        # The memory's clock is the motion so far, not time: odometry drift grows with motion,
+        # and a robot held still (by this guard) must not forget the wall behind it.
+        self._memory = PointMemory(self.p.memory_m)
+        self._motion = 0.0
+        self._last_odom = None
 
     def update(self) -> Status:
         cmd, scan, odom = self.get("command", STOP), self.get("scan"), self.get("odometry")
@@ -357,7 +365,12 @@ class SafetyGuard(Leaf):
         # From the raw scan, not vision's record: the last line of defence depends on nothing else.
         points = _points(scan)
         if odom is not None:
-            points = self._memory.update(scan.stamp, points, (odom.x, odom.y, odom.a),
+            if self._last_odom is not None:
+                last = self._last_odom
+                self._motion += math.hypot(odom.x - last.x, odom.y - last.y) + \
+                    TURN_M_PER_RAD * abs(wrap_angle(odom.a - last.a))
+            self._last_odom = odom
+            points = self._memory.update(self._motion, points, (odom.x, odom.y, odom.a),
                                          (scan.angle_min, scan.angle_max))
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
         self.set("command_safe", safe)
