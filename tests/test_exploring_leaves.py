@@ -121,3 +121,29 @@ def test_stuck_on_a_goal_it_plans_another_and_keeps_away_from_the_first():
     w.put(time=3.5)
     tick(leaf)
     assert math.dist(w.w.target.xy, first) > 3.0     # the first stays avoided while avoid_s lasts
+
+
+def test_at_a_door_a_turn_the_guard_stops_still_counts_as_facing_it():
+    g = JunctionGraph()
+    g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    w = World(_closed_corridor(), pose=(1.6, 0.0, 0.5), graph=g)
+    leaf = Explore(face_tolerance=0.08, face_blocked=0.7)
+    statuses = []
+    for k in range(8):                          # the heading does not change: the turn is held
+        w.put(time=0.1 * k)
+        statuses.append(tick(leaf))
+    assert statuses[:5] == [Status.RUNNING] * 5 and statuses[5] == Status.SUCCESS
+    w2 = World(_closed_corridor(), pose=(1.6, 0.0, 1.0), graph=g)   # too far off to count
+    leaf2 = Explore(face_tolerance=0.08, face_blocked=0.7)
+    for k in range(8):
+        w2.put(time=0.1 * k)
+        assert tick(leaf2) == Status.RUNNING
+
+
+def test_when_only_avoided_goals_are_left_they_are_tried_again():
+    w = World(_open_corridor())
+    leaf = Explore()
+    tick(leaf)
+    leaf._avoid = [(100.0, w.w.target.xy)]    # as if the robot had got stuck on it
+    leaf._planned_at = -1e9
+    assert tick(leaf) == Status.RUNNING and w.w.target is not None and leaf._avoid == []

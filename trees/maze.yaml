@@ -59,7 +59,7 @@ subtrees:
             name: Ring
           - leaf: wait_door_open
             name: WaitOpen
-            params: {timeout: 5.0}
+            params: {timeout: 3.0}   # a door starts sliding at once (0.3 m/s): 3 s is ample
           - leaf: door_tried
             name: NoteOpened
             params: {opened: true}

@@ -55,6 +55,8 @@ class Explore(Leaf):
               "door that just opened takes a few seconds to clear in the grid)", minimum=0.0),
         Param("face_tolerance", float, 0.08, "heading error that counts as facing a door [rad]",
               minimum=0.0),
+        Param("face_blocked", float, 0.7, "where the safety guard stops the turn, this heading "
+              "error still counts as facing the door [rad]", minimum=0.0),
         Param("stuck_s", float, 4.0, "no progress for this long (the safety guard holding the "
               "base): give up that goal for a while and plan another [s]", minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
@@ -72,6 +74,8 @@ class Explore(Leaf):
         self._plan: Plan | None = None
         self._planned_at = -math.inf
         self._progress: tuple[float, tuple] | None = None   # (time, pose) of the last progress
+        self._last_heading: float | None = None
+        self._turn_stalled = 0
         if not hasattr(self, "_avoid"):
             self._avoid: list[tuple[float, tuple[float, float]]] = []   # (until, goal)
         # Not reset here: the tree re-enters this leaf after it failed, and "nothing left" must
@@ -96,8 +100,13 @@ class Explore(Leaf):
         if self._plan is None or ended or stuck or now - self._planned_at >= self.p.replan_s:
             previous = self._plan.target if self._plan is not None and not stuck else None
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
-            self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
-                              self._config, previous, tuple(q for _, q in self._avoid))
+            doors = door_sites(self.get("graph"))
+            self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
+                              tuple(q for _, q in self._avoid))
+            if self._plan is None and self._avoid:
+                # Every goal left is one the robot got stuck on: try them again.
+                self._avoid = []
+                self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous)
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
@@ -115,7 +124,12 @@ class Explore(Leaf):
                                 self._plan.clearance)
         if target.kind == "door" and left < motion.path.goal_tolerance:
             err = math.remainder(target.door.facing_rad - pose[2], math.tau)
-            if abs(err) <= self.p.face_tolerance:
+            turning = self._last_heading is None or \
+                abs(math.remainder(pose[2] - self._last_heading, math.tau)) > 0.01
+            self._turn_stalled = 0 if turning else self._turn_stalled + 1
+            self._last_heading = pose[2]
+            if abs(err) <= self.p.face_tolerance or (
+                    abs(err) <= self.p.face_blocked and self._turn_stalled >= 5):
                 self.set("command", STOP)
                 self.feedback_message = f"at door candidate {target.door.node}"
                 return Status.SUCCESS
