@@ -8,6 +8,7 @@ seed and one worker (about 2 s).
 from __future__ import annotations
 
 import csv
+import json
 import math
 from pathlib import Path
 
@@ -223,8 +224,17 @@ def tiny_run(tmp_path_factory):
     root = tmp_path_factory.mktemp("tiny")
     suite = load_suite(suite_file(root, TINY))
     out = root / "out"
-    rows, agg = run_suite(suite, workers=1, out=out, progress=False)
+    rows, agg = run_suite(suite, workers=1, out=out, progress=False, keep_runs=True)
     return suite, rows, agg, out
+
+
+def test_keep_runs_writes_each_runs_files(tiny_run):
+    _, rows, _, out = tiny_run
+    (folder,) = (out / "runs").iterdir()
+    assert folder.name == "000_corridor_left_corridor_s0"
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["outcome"] == rows[0]["outcome"]
+    assert (folder / "trajectory.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_tiny_suite_rows_and_aggregate(tiny_run):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import py_trees
+import pytest
 from py_trees.common import Access, Status
 
 from gridkit import OCC_L, corridor_x, grid, paint
@@ -147,3 +148,39 @@ def test_when_only_avoided_goals_are_left_they_are_tried_again():
     leaf._avoid = [(100.0, w.w.target.xy)]    # as if the robot had got stuck on it
     leaf._planned_at = -1e9
     assert tick(leaf) == Status.RUNNING and w.w.target is not None and leaf._avoid == []
+
+
+def test_a_turn_the_guard_holds_gives_way_to_driving_unturned():
+    # The way on lies behind; the corridor is too narrow to turn: after the turn makes no
+    # headway for half a second the robot drives the path slowly without facing it.
+    g = grid()
+    corridor_x(g, -2.0, 1.0, 0.0, 1.0)
+    paint(g, 1.0, -0.55, 1.05, 0.55, OCC_L)         # closed ahead, open behind
+    w = World(g, pose=(0.5, 0.0, 0.0))
+    leaf = Explore(unturned_s=3.0, unturned_speed=0.2)
+    tick(leaf)
+    assert (w.c.command.vx, w.c.command.vy) == (0.0, 0.0) and abs(w.c.command.omega) > 0.5
+    for k in range(1, 8):                           # heading held by the guard
+        w.put(time=0.1 * k)
+        tick(leaf)
+    assert w.c.command.vx < -0.1                     # backing along the path
+    assert math.hypot(w.c.command.vx, w.c.command.vy) <= 0.2 + 1e-9
+
+
+def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows():
+    import numpy as np
+
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 1.0)
+    w = World(g, pose=(0.0, 0.25, 0.0))
+    guard = py_trees.blackboard.Client(name="test-guard")
+    guard.register_key(key="guard_points", access=Access.WRITE, remap_to="/guard_points")
+    xs = np.linspace(-1.0, 1.0, 201)
+    guard.guard_points = np.column_stack([xs, np.full_like(xs, 0.24)])   # a wall 0.24 m left
+    leaf = Explore(stuck_s=1.0, escape_s=1.0, escape_speed=0.1)
+    for k in range(12):                               # no progress for more than stuck_s
+        w.put(time=0.1 * k)
+        tick(leaf)
+    assert leaf.feedback_message.startswith("stuck")
+    cmd = w.c.command
+    assert cmd.vy < -0.05 and math.hypot(cmd.vx, cmd.vy) == pytest.approx(0.1)

@@ -15,6 +15,8 @@ ROBOT_CONFIG = Key("robot_config", "limits, footprint and gains of the robot", "
 MOTION_CONFIG = Key("motion_config", "motion-skill parameters", "MotionConfig")
 COMMAND = Key("command", "base reference a motion skill asks for", "BaseReference")
 COMMAND_SAFE = Key("command_safe", "the reference after the safety guard: what is sent", "BaseReference")
+GUARD_POINTS = Key("guard_points", "the points the safety guard checked last tick (scan plus "
+                   "remembered blind-cone points), robot frame, (N, 2)", "ndarray")
 DOOR_REQUEST = Key("door_request", "True to send an open-door request this tick", "bool")
 CHOSEN_OPENING = Key("chosen_opening", "the opening the maze-solving skill chose at this junction", "Opening")
 POSE = Key("pose", "the robot's pose (x, y, a) in the compass-aligned map frame", "tuple")

@@ -49,6 +49,7 @@ class SafetyParams:
 class PathParams:
     speed: float
     lookahead: float
+    lookahead_narrow: float
     corner_speed: float
     corner_angle: float
     decel: float

@@ -23,6 +23,7 @@ turn_around:
 path:                     # following a planned path (the frontier solver's)
   speed: 0.5              # cruising speed [m/s]
   lookahead: 0.45         # the carrot: the path point this far ahead is steered at [m]
+  lookahead_narrow: 0.20  # ... where the path is narrow (see sideways_below): hug its centre [m]
   corner_speed: 0.25      # speed where the path turns by corner_angle or more [m/s]
   corner_angle: 1.5       # [rad]: a right-angle bend
   decel: 0.6              # planned deceleration toward the goal and into bends [m/s^2]

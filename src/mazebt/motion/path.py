@@ -62,7 +62,15 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
     k = int(np.argmin(np.hypot(*(proj - p).T)))
     s0 = s_cum[k] + t[k] * seg_len[k]
     remaining = float(s_cum[-1] - s0)
-    carrot = _at(pts, s_cum, min(s_cum[-1], s0 + params.lookahead))
+    narrow = False
+    if clearance is not None and len(clearance) == len(pts):
+        near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
+        narrow = bool(near.any()) and \
+            float(np.min(np.asarray(clearance)[near])) < params.sideways_below
+    # Where it is narrow a short carrot keeps the base on the planned centre line (a long one
+    # cuts the corner round a wall end).
+    reach = params.lookahead_narrow if narrow else params.lookahead
+    carrot = _at(pts, s_cum, min(s_cum[-1], s0 + reach))
     d = carrot - p
     dist = math.hypot(d[0], d[1])
     if dist < 1e-6:
@@ -81,16 +89,16 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         v = min(v, math.sqrt(vc * vc + 2.0 * params.decel * max(ahead, 0.0)))
     err = math.remainder(phi - a, math.tau)
     facing = phi
-    if clearance is not None and len(clearance) == len(pts):
-        near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
-        if near.any() and float(np.min(np.asarray(clearance)[near])) < params.sideways_below:
-            # Narrow: face across the path, on whichever side is nearer the present heading.
-            facing = min((phi + math.pi / 2, phi - math.pi / 2),
-                         key=lambda f: abs(math.remainder(f - a, math.tau)))
+    if narrow:
+        # Face across the path, on whichever side is nearer the present heading.
+        facing = min((phi + math.pi / 2, phi - math.pi / 2),
+                     key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
     if abs(err) > params.turn_first:
         v = 0.0  # the way on lies in the laser's blind cone: turn to see it before driving
-    elif abs(err) > math.pi / 2:  # beyond sideways, toward the edge of the field of view
+    elif abs(err) > math.pi / 2 and params.turn_first < math.pi:
+        # Beyond sideways, toward the edge of the field of view (turn_first >= pi: the caller
+        # drives unturned on purpose, at the speed it set).
         v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - math.pi / 2))
     omega = max(-omega_max, min(omega_max, k_heading * turn))
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining

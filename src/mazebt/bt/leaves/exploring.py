@@ -12,12 +12,15 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
+
 from py_trees.common import Status
 
 from mazebt.bt import keys
 from mazebt.bt.leaf import REQUIRED, Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.path import follow_path
+from mazebt.motion.safety import safe_reference
 from mazebt.robot.messages import STOP, BaseReference
 from mazebt.solving.frontier import DoorSite, Plan, load_frontier_config, plan
 from mazebt.vision.perception import JunctionKind
@@ -44,7 +47,7 @@ class Explore(Leaf):
 
     TYPE = "explore"
     READS = (keys.OCCUPANCY, keys.POSE, keys.GRAPH, keys.TIME, keys.ROBOT_CONFIG,
-             keys.MOTION_CONFIG)
+             keys.MOTION_CONFIG, keys.PERCEPTION, keys.GUARD_POINTS)
     WRITES = (keys.COMMAND, keys.TARGET)
     PARAMS = (
         Param("replan_s", float, 1.0, "seconds between plans (also replans when a path ends)",
@@ -57,8 +60,16 @@ class Explore(Leaf):
               minimum=0.0),
         Param("face_blocked", float, 0.7, "where the safety guard stops the turn, this heading "
               "error still counts as facing the door [rad]", minimum=0.0),
+        Param("unturned_s", float, 3.0, "after a turn on the spot is held for half a second, "
+              "drive on this long without facing the way [s]", minimum=0.0),
+        Param("unturned_speed", float, 0.2, "speed while not facing the way [m/s]", minimum=0.0),
         Param("stuck_s", float, 4.0, "no progress for this long (the safety guard holding the "
               "base): give up that goal for a while and plan another [s]", minimum=0.0),
+        Param("escape_s", float, 1.0, "when stuck, edge away from the nearest walls this long "
+              "first [s]", minimum=0.0),
+        Param("escape_speed", float, 0.1, "speed of that step [m/s]", minimum=0.0),
+        Param("escape_radius", float, 0.45, "returns nearer than this push the step [m]",
+              minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
     )
@@ -76,6 +87,10 @@ class Explore(Leaf):
         self._progress: tuple[float, tuple] | None = None   # (time, pose) of the last progress
         self._last_heading: float | None = None
         self._turn_stalled = 0
+        self._turn_heading: float | None = None
+        self._spot_stalled = 0
+        self._unturned_until = -math.inf
+        self._escape_until = -math.inf
         if not hasattr(self, "_avoid"):
             self._avoid: list[tuple[float, tuple[float, float]]] = []   # (until, goal)
         # Not reset here: the tree re-enters this leaf after it failed, and "nothing left" must
@@ -96,7 +111,14 @@ class Explore(Leaf):
             motion.path.goal_tolerance and self._plan.target.kind == "frontier"
         if stuck and self._plan is not None:
             self._avoid.append((now + self.p.avoid_s, self._plan.target.xy))
+            self._escape_until = now + self.p.escape_s
             self.logger.debug(f"stuck: giving up {self._plan.target.xy} for {self.p.avoid_s} s")
+        if now < self._escape_until:
+            escape = self._escape(self.get("perception"))
+            if escape is not None:
+                self.set("command", escape)
+                self.feedback_message = "stuck: edging away from the walls"
+                return Status.RUNNING
         if self._plan is None or ended or stuck or now - self._planned_at >= self.p.replan_s:
             previous = self._plan.target if self._plan is not None and not stuck else None
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
@@ -120,8 +142,15 @@ class Explore(Leaf):
         self._empty_since = None
         target = self._plan.target
         lim, k = robot.limits, robot.gains.get("k_z", 1.0)
-        cmd, left = follow_path(pose, self._plan.path, motion.path, lim.v_max, lim.omega_max, k,
+        params = motion.path
+        if now < self._unturned_until:
+            # The turn toward the way on is held (too narrow to turn): drive on without facing
+            # it, slowly, on what the guard remembers of the blind cone.
+            params = dataclasses.replace(params, turn_first=math.pi,
+                                         speed=min(params.speed, self.p.unturned_speed))
+        cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
                                 self._plan.clearance)
+        self._watch_turn(now, pose, cmd)
         if target.kind == "door" and left < motion.path.goal_tolerance:
             err = math.remainder(target.door.facing_rad - pose[2], math.tau)
             turning = self._last_heading is None or \
@@ -138,6 +167,53 @@ class Explore(Leaf):
         self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
                                 f"{self._plan.length_m:.1f} m"
         return Status.RUNNING
+
+    def _escape(self, perception) -> BaseReference | None:
+        """A slow move the safety guard lets through whole, to get the body out of a spot where
+        it cannot follow the path: of slow translations in 16 directions, each with and without
+        a turn either way, checked against the points the guard checked last tick, the one most
+        along the push away from the near returns (their inverse-square weighted mean
+        direction). None when nothing is near or no move is clear."""
+        pts = self.get("guard_points")
+        if pts is None and perception is not None:
+            pts = perception.points
+        robot, motion = self.get("robot_config"), self.get("motion_config")
+        if pts is None or len(pts) == 0 or robot is None or motion is None:
+            return None
+        d2 = np.einsum("ij,ij->i", pts, pts)
+        near = d2 < self.p.escape_radius ** 2
+        if not near.any():
+            return None
+        push = -(pts[near] / d2[near, None] ** 1.5).sum(axis=0)
+        n = float(np.hypot(*push))
+        push = push / n if n > 1e-9 else np.zeros(2)
+        best, best_score = None, -math.inf
+        v = self.p.escape_speed
+        for ang in np.linspace(-math.pi, math.pi, 16, endpoint=False):
+            ux, uy = math.cos(ang), math.sin(ang)
+            for om in (0.0, 0.4, -0.4):
+                cand = BaseReference(v * ux, v * uy, om)
+                score = ux * push[0] + uy * push[1] - 0.1 * abs(om)
+                if score <= best_score:
+                    continue
+                _, k = safe_reference(cand, pts, robot.footprint, motion.safety)
+                if k >= 1.0:
+                    best, best_score = cand, score
+        return best
+
+    def _watch_turn(self, now: float, pose, cmd: BaseReference) -> None:
+        """A turn on the spot that makes no headway for ``turn_stall`` ticks starts the
+        ``unturned_s`` spell of driving without facing the way."""
+        spot_turn = abs(cmd.vx) < 1e-6 and abs(cmd.vy) < 1e-6 and abs(cmd.omega) > 0.1
+        last = self._turn_heading
+        self._turn_heading = pose[2]
+        if not spot_turn or last is None or abs(math.remainder(pose[2] - last, math.tau)) > 0.01:
+            self._spot_stalled = 0
+            return
+        self._spot_stalled += 1
+        if self._spot_stalled >= 5:
+            self._unturned_until = now + self.p.unturned_s
+            self._spot_stalled = 0
 
     def _stuck(self, now: float, pose) -> bool:
         """True once the base has made no progress (5 cm or 0.1 rad) for ``stuck_s``."""

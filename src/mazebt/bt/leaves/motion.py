@@ -343,7 +343,7 @@ class SafetyGuard(Leaf):
 
     TYPE = "safety_guard"
     READS = (keys.COMMAND, keys.SCAN, keys.ODOMETRY, keys.ROBOT_CONFIG, keys.MOTION_CONFIG)
-    WRITES = (keys.COMMAND_SAFE,)
+    WRITES = (keys.COMMAND_SAFE, keys.GUARD_POINTS)
     PARAMS = (Param("memory_m", float, 1.0, "how much motion points seen before are kept for, "
                     "so the blind cone behind the laser is covered: metres driven plus "
                     f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),)
@@ -374,6 +374,7 @@ class SafetyGuard(Leaf):
                                          (scan.angle_min, scan.angle_max))
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
         self.set("command_safe", safe)
+        self.set("guard_points", points)
         self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
         return Status.RUNNING
 
