@@ -51,6 +51,7 @@ class WorldModelConfig:
     compass_gain: float
     fix_sigma_m: float
     occupancy: bool
+    occupancy_every: int
     door_merge_m: float
     door_search_every: int
     door_search_radius_m: float
@@ -71,7 +72,7 @@ def _load(path: Path) -> WorldModelConfig:
     data, source = yamlsource.load(path)
     c = Checker(source)
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
-                                   "door_merge_m", "door_search_every", "door_search_radius_m",
+                                   "occupancy_every", "door_merge_m", "door_search_every", "door_search_radius_m",
                                    "door_stand_m"])
     c.raise_if_any()
     for key in ("localisation", "occupancy"):
@@ -81,11 +82,12 @@ def _load(path: Path) -> WorldModelConfig:
     sigma = c.number(("fix_sigma_m",), top["fix_sigma_m"], positive=True)
     merge = c.number(("door_merge_m",), top["door_merge_m"], positive=True)
     every = c.integer(("door_search_every",), top["door_search_every"], minimum=1)
+    occ_every = c.integer(("occupancy_every",), top["occupancy_every"], minimum=1)
     stand = c.number(("door_stand_m",), top["door_stand_m"], positive=True)
     radius = c.number(("door_search_radius_m",), top["door_search_radius_m"], positive=True)
     c.raise_if_any()
-    return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], merge, every,
-                            radius, stand)
+    return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], occ_every, merge,
+                            every, radius, stand)
 
 
 class WorldModel:
@@ -119,6 +121,7 @@ class WorldModel:
         self.bb.wall_map = None
         self.bb.pose_covariance = None
         self.occupancy: OccupancyGrid | None = None
+        self._scans = 0
         self._door_rule = load_vision_config().door
         self.bb.occupancy = None
 
@@ -171,9 +174,11 @@ class WorldModel:
             if self.occupancy is None:
                 self.occupancy = OccupancyGrid(centre=self.pose[:2])
                 self.bb.occupancy = self.occupancy
-            self.occupancy.integrate(self.pose, scan)
-            if self.occupancy.scans % self.config.door_search_every == 0:
-                self._search_doors()
+            self._scans += 1
+            if (self._scans - 1) % self.config.occupancy_every == 0:
+                self.occupancy.integrate(self.pose, scan)
+                if self.occupancy.scans % self.config.door_search_every == 0:
+                    self._search_doors()
         if self.config.occupancy:
             self._note_door(perception)
         self.bb.pose = self.pose

@@ -4,8 +4,9 @@ localisation: true    # EKF on wall landmarks (localisation.yaml); false: compas
 compass_gain: 1.0     # without localisation: share of the compass's heading correction per tick
 fix_sigma_m: 0.05     # with localisation: a pose this certain (1 sigma) counts as a confident fix
                       # for the junction graph's merge gates [m]
-occupancy: true      # keep an occupancy grid (occupancy.yaml) for the frontier solver
+occupancy: true      # keep an occupancy grid (occupancy.yaml) for trees that read it
+occupancy_every: 2    # fold every n-th scan into it (5 Hz is plenty for a map; halves its cost)
 door_merge_m: 0.6     # a door candidate seen this close to a known one is the same door [m]
-door_search_every: 10 # look for door-sized dead ends in the grid every n-th scan
+door_search_every: 5  # look for door-sized dead ends every n-th scan the grid takes (1 Hz)
 door_search_radius_m: 3.0  # ... within this of the robot (the laser saw farther ones when near) [m]
 door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]
