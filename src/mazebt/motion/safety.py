@@ -7,10 +7,15 @@ clear (bisection), so the robot slows smoothly instead of jerking to a stop; var
 request without its forward, sideways or rotating part are tried too, and the one that keeps most
 of the request is sent. Points already inside the margin only block motion that brings them
 closer.
+
+This runs every tick on up to a few thousand points, several times per tick while blocked, so
+the point arrays are kept as separate contiguous x and y columns and the fixed parts (beam
+trigonometry, horizon times) are cached; the arithmetic is the same as written in the formulas.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -19,11 +24,28 @@ from mazebt.motion.config import SafetyParams
 from mazebt.robot.config import Footprint
 from mazebt.robot.messages import BaseReference
 
+# The last beam geometry's angles (as bytes, to recognise it cheaply) and their cos and sin.
+_trig_cache: list = [b"", None, None]
+
+
+def _beam_trig(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of the beam angles, recomputed only when the scan geometry changes."""
+    key = angles.tobytes()
+    if key != _trig_cache[0]:
+        _trig_cache[:] = [key, np.cos(angles), np.sin(angles)]
+    return _trig_cache[1], _trig_cache[2]
+
 
 def scan_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray) -> np.ndarray:
-    """Valid laser returns as ``(N, 2)`` points in the robot frame."""
-    r, a = ranges[valid], angles[valid]
-    return np.column_stack((r * np.cos(a), r * np.sin(a)))
+    """Valid laser returns as ``(N, 2)`` points in the robot frame,
+    ``(r_i cos(theta_i), r_i sin(theta_i))``."""
+    angles = np.asarray(angles, dtype=float)
+    cos_a, sin_a = _beam_trig(angles)
+    r = ranges[valid]
+    out = np.empty((len(r), 2))
+    np.multiply(r, cos_a[valid], out=out[:, 0])
+    np.multiply(r, sin_a[valid], out=out[:, 1])
+    return out
 
 
 class PointMemory:
@@ -44,43 +66,93 @@ class PointMemory:
         self.seconds = seconds
         self.stride = stride
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
-        self._scans: list[tuple[float, np.ndarray]] = []
+        # Remembered points (odometry frame) of all kept scans, oldest first, and each point's
+        # scan stamp: one array each instead of a list of scans to concatenate every tick.
+        self._x = np.zeros(0)
+        self._y = np.zeros(0)
+        self._t = np.zeros(0)
 
     def update(self, stamp: float, points: np.ndarray, pose, fov: tuple[float, float] = (-2.0, 2.0)
                ) -> np.ndarray:
         """Remember this scan's points (robot frame at ``pose``); return them plus the recent
         points that now lie in the blind cone outside ``fov`` (inside it, this scan is what
-        counts: a door that opened is gone), all in the current robot frame."""
+        counts: a door that opened is gone), all in the current robot frame.
+
+        A remembered point ``w`` (odometry frame) is back in the robot frame at ``(x, y, a)`` as
+        ``b = R(-a) (w - (x, y))``; it is returned when its bearing ``atan2(b_y, b_x)`` lies
+        outside ``fov``."""
         x, y, a = pose
         c, s = math.cos(a), math.sin(a)
         pts = points[:: self.stride]
-        pts = pts[np.einsum("ij,ij->i", pts, pts) < self.radius * self.radius]
-        world = np.column_stack((x + c * pts[:, 0] - s * pts[:, 1],
-                                 y + s * pts[:, 0] + c * pts[:, 1]))
-        self._scans = [(t, p) for t, p in self._scans if stamp - t <= self.seconds]
-        self._scans.append((stamp, world))
-        old = np.concatenate([p for _, p in self._scans[:-1]]) if len(self._scans) > 1 \
-            else np.zeros((0, 2))
-        dx, dy = old[:, 0] - x, old[:, 1] - y
-        back = np.column_stack((c * dx + s * dy, -s * dx + c * dy))
-        bearing = np.arctan2(back[:, 1], back[:, 0])
-        back = back[(bearing < fov[0]) | (bearing > fov[1])]
-        return np.concatenate((points, back))
+        qx, qy = pts[:, 0], pts[:, 1]
+        keep = qx * qx + qy * qy < self.radius * self.radius
+        qx, qy = qx[keep], qy[keep]
+        # Forget scans older than ``seconds`` (the points of the scans before this one).
+        if len(self._t):
+            fresh = stamp - self._t <= self.seconds
+            if not fresh.all():
+                self._x, self._y, self._t = self._x[fresh], self._y[fresh], self._t[fresh]
+        ox, oy = self._x, self._y
+        self._x = np.concatenate((ox, x + c * qx - s * qy))
+        self._y = np.concatenate((oy, y + s * qx + c * qy))
+        self._t = np.concatenate((self._t, np.full(len(qx), float(stamp))))
+        dx, dy = ox - x, oy - y
+        bx = c * dx + s * dy
+        by = -s * dx + c * dy
+        if fov[0] <= -0.5 * math.pi and fov[1] >= 0.5 * math.pi:
+            # A point ahead (b_x > 0) has |bearing| < pi/2: inside the field of view, no atan2.
+            cand = np.flatnonzero(bx <= 0.0)
+            bearing = np.arctan2(by[cand], bx[cand])
+            sel = cand[(bearing < fov[0]) | (bearing > fov[1])]
+        else:
+            bearing = np.arctan2(by, bx)
+            sel = np.flatnonzero((bearing < fov[0]) | (bearing > fov[1]))
+        n = len(points)
+        out = np.empty((n + len(sel), 2))
+        out[:n] = points
+        out[n:, 0] = bx[sel]
+        out[n:, 1] = by[sel]
+        return out
 
 
 def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float) -> np.ndarray:
     """How deep each point sits inside the box at each horizon time, ``(len(t), N)`` (<=0: out)."""
-    # Pose after time t under constant body velocity (midpoint rule for the translation).
+    return _depth(np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1]), ref, t,
+                  hx, hy)
+
+
+def _depth(x: np.ndarray, y: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float
+           ) -> np.ndarray:
+    """:func:`_penetration` for points given as x and y columns.
+
+    Pose after time t under constant body velocity (midpoint rule for the translation),
+    ``theta = omega t``, ``p = t R(theta/2) (v_x, v_y)``; a point q in that pose's frame is
+    ``l = R(-theta) (q - p)``; its depth is ``min(h_x - |l_x|, h_y - |l_y|)``.
+    """
     th = ref.omega * t
     cm, sm = np.cos(th / 2), np.sin(th / 2)
     px = t * (cm * ref.vx - sm * ref.vy)
     py = t * (sm * ref.vx + cm * ref.vy)
-    c, s = np.cos(th), np.sin(th)
-    dx = points[None, :, 0] - px[:, None]
-    dy = points[None, :, 1] - py[:, None]
-    lx = c[:, None] * dx + s[:, None] * dy
-    ly = -s[:, None] * dx + c[:, None] * dy
-    return np.minimum(hx - np.abs(lx), hy - np.abs(ly))
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    dx = x[None, :] - px[:, None]
+    dy = y[None, :] - py[:, None]
+    lx = c * dx
+    lx += s * dy
+    ly = -s * dx
+    ly += c * dy
+    np.abs(lx, out=lx)
+    np.abs(ly, out=ly)
+    np.subtract(hx, lx, out=lx)
+    np.subtract(hy, ly, out=ly)
+    return np.minimum(lx, ly, out=lx)
+
+
+@functools.lru_cache(maxsize=8)
+def _times(horizon: float, steps: int) -> np.ndarray:
+    """The predicted poses' times ``horizon k / steps``, k = 1..steps (cached: fixed settings)."""
+    t = np.linspace(horizon / steps, horizon, steps)
+    t.setflags(write=False)
+    return t
 
 
 def safe_reference(
@@ -109,16 +181,20 @@ def safe_reference(
     # commanded motion carries any of its corners over the horizon.
     radius = math.hypot(hx, hy)
     reach = radius + params.horizon * (math.hypot(ref.vx, ref.vy) + abs(ref.omega) * radius)
-    near = points[np.einsum("ij,ij->i", points, points) < reach * reach]
-    if len(near) == 0:
+    px, py = points[:, 0], points[:, 1]
+    m = px * px + py * py < reach * reach
+    if not m.any():
         return ref, 1.0
-    steps = int(params.steps)
-    t = np.linspace(params.horizon / steps, params.horizon, steps)
-    # Points already inside the grown box may not get deeper; all others must stay out.
-    allowed = np.maximum(_penetration(near, BaseReference(), np.zeros(1), hx, hy)[0], 0.0) + 1e-9
+    nx, ny = px[m], py[m]
+    t = _times(float(params.horizon), int(params.steps))
+    # Points already inside the grown box may not get deeper; all others must stay out. (At
+    # t = 0 a point's depth is min(h_x - |x|, h_y - |y|).)
+    allowed = np.minimum(hx - np.abs(nx), hy - np.abs(ny))
+    np.maximum(allowed, 0.0, out=allowed)
+    allowed += 1e-9
 
     def ok_cmd(cmd: BaseReference) -> bool:
-        return bool(np.all(_penetration(near, cmd, t, hx, hy) <= allowed))
+        return bool((_depth(nx, ny, cmd, t, hx, hy) <= allowed).all())
 
     def ok(k: float) -> bool:
         return ok_cmd(BaseReference(ref.vx * k, ref.vy * k, ref.omega * k))

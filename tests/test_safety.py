@@ -1,0 +1,108 @@
+"""The safety guard's kernels against plain reference versions of the same formulas.
+
+The guard keeps its points as separate x and y columns and caches its fixed parts for speed;
+these tests pin that the results are those of the formulas written out directly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mazebt.motion.config import load_motion_config
+from mazebt.motion.safety import PointMemory, _penetration, safe_reference, scan_points
+from mazebt.robot.config import load_robot_config
+from mazebt.robot.messages import BaseReference
+
+
+def _depth_reference(points, ref, t, hx, hy):
+    """Depth of each point in the box at each time, one pose and one point at a time."""
+    out = np.zeros((len(t), len(points)))
+    for k, tk in enumerate(t):
+        th = ref.omega * tk
+        px = tk * (math.cos(th / 2) * ref.vx - math.sin(th / 2) * ref.vy)
+        py = tk * (math.sin(th / 2) * ref.vx + math.cos(th / 2) * ref.vy)
+        for i, (x, y) in enumerate(points):
+            lx = math.cos(th) * (x - px) + math.sin(th) * (y - py)
+            ly = -math.sin(th) * (x - px) + math.cos(th) * (y - py)
+            out[k, i] = min(hx - abs(lx), hy - abs(ly))
+    return out
+
+
+def test_penetration_matches_the_formula():
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(-0.6, 0.6, (40, 2))
+    t = np.linspace(0.075, 0.45, 6)
+    for ref in (BaseReference(0.4, 0.0, 0.0), BaseReference(0.3, -0.2, 0.8),
+                BaseReference(0.0, 0.0, -1.2)):
+        got = _penetration(pts, ref, t, 0.13, 0.23)
+        np.testing.assert_allclose(got, _depth_reference(pts, ref, t, 0.13, 0.23), atol=1e-12)
+
+
+def test_scan_points_follow_the_beams_and_skip_invalid_ones():
+    angles = np.linspace(-2.0, 2.0, 9)
+    ranges = np.array([1.0, np.nan, 2.0, 0.5, np.inf, 1.5, 3.0, 0.0, 1.0])
+    valid = np.isfinite(ranges) & (ranges > 0.01)
+    for _ in range(2):  # the second call reuses the cached trigonometry
+        pts = scan_points(ranges, angles, valid)
+        want = np.column_stack((ranges[valid] * np.cos(angles[valid]),
+                                ranges[valid] * np.sin(angles[valid])))
+        np.testing.assert_array_equal(pts, want)
+    # another scan geometry is not served from the cache
+    pts = scan_points(ranges, angles + 0.1, valid)
+    np.testing.assert_allclose(pts[:, 1], ranges[valid] * np.sin(angles[valid] + 0.1))
+
+
+def _memory_reference(scans, seconds, stride, radius, fov):
+    """What the memory returns for the last of ``scans`` (stamp, points, pose), recomputed
+    from scratch with a list of remembered scans."""
+    kept = []
+    out = None
+    for stamp, points, (x, y, a) in scans:
+        c, s = math.cos(a), math.sin(a)
+        pts = points[::stride]
+        pts = pts[np.hypot(pts[:, 0], pts[:, 1]) < radius]
+        world = [(x + c * px - s * py, y + s * px + c * py) for px, py in pts]
+        kept = [(t, w) for t, w in kept if stamp - t <= seconds]
+        back = []
+        for _, w in kept:
+            for wx, wy in w:
+                bx, by = c * (wx - x) + s * (wy - y), -s * (wx - x) + c * (wy - y)
+                b = math.atan2(by, bx)
+                if b < fov[0] or b > fov[1]:
+                    back.append((bx, by))
+        kept.append((stamp, world))
+        out = np.concatenate((points, np.array(back).reshape(-1, 2)))
+    return out
+
+
+@pytest.mark.parametrize("fov", [(-2.0, 2.0), (-1.0, 1.2)])
+def test_point_memory_returns_the_remembered_points_in_the_blind_cone(fov):
+    rng = np.random.default_rng(7)
+    mem = PointMemory(seconds=0.35, stride=2, radius=1.2)
+    scans = []
+    pose = np.array([0.0, 0.0, 0.0])
+    for k in range(8):
+        pose = pose + np.array([0.03, 0.01, 0.4])   # turning on the spot, drifting a little
+        pts = rng.uniform(-1.5, 1.5, (30, 2))
+        scans.append((0.1 * k, pts, tuple(pose)))
+        got = mem.update(0.1 * k, pts, tuple(pose), fov)
+        want = _memory_reference(scans, 0.35, 2, 1.2, fov)
+        np.testing.assert_allclose(got, want, atol=1e-12)
+    assert len(got) > 30   # something was remembered in the blind cone
+
+
+def test_safe_reference_slows_down_before_a_wall_and_passes_a_clear_way():
+    rc, mc = load_robot_config(), load_motion_config()
+    wall = np.column_stack((np.full(50, 0.3), np.linspace(-1.0, 1.0, 50)))  # 0.3 m ahead
+    fast = BaseReference(0.8, 0.0, 0.0)
+    safe, k = safe_reference(fast, wall, rc.footprint, mc.safety)
+    assert 0.0 <= k < 1.0 and safe.vx < fast.vx
+    # the scaled reference's sweep keeps the margin: the front edge stays short of the wall
+    hx = rc.footprint.length / 2 + mc.safety.margin
+    assert safe.vx * mc.safety.horizon <= 0.3 - hx + 1e-9
+    # backing away from it is untouched
+    assert safe_reference(BaseReference(-0.5, 0.0, 0.0), wall, rc.footprint, mc.safety) == \
+        (BaseReference(-0.5, 0.0, 0.0), 1.0)
