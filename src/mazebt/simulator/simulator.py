@@ -115,11 +115,54 @@ class Simulator:
         self._regions = {i: _prepared(ev.when_robot_in) for i, ev in enumerate(world.events)
                          if ev.when_robot_in is not None}
         self._scan_cache: tuple[float, LaserScan] | None = None
+        # The exit's bounding box: a footprint corner outside it cannot be inside the exit.
+        self._exit_box = self._exit.bounds
+        fp = self.robot.footprint
+        self._corner_radius = math.hypot(fp.length / 2, fp.width / 2)
+        # Clearance: the exact value at the current pose (None until needed) and the last exact
+        # value with its pose, which bounds the clearance from below nearby (see _lower_bound).
+        self._clear_now: float | None = None
+        self._anchor: tuple[tuple[float, float, float], float] | None = None
         self._fire_events()  # events due at t = 0 (or a start inside a region) shape the start
-        self.clearance = self._clearance(self.pose)
         self.min_clearance = self.clearance  # the start counts: a run may begin near a wall
 
     # ---- world state -------------------------------------------------------------------------
+    @property
+    def clearance(self) -> float:
+        """Distance [m] from the footprint at the current pose to the nearest obstacle (capped at
+        ``CLEARANCE_HORIZON``; 0 when touching), computed when first asked for at a pose."""
+        if self._clear_now is None:
+            self._clear_now = self._clearance(self.pose)
+            self._anchor = (self.pose, self._clear_now)
+        return self._clear_now
+
+    def _lower_bound(self, pose) -> float:
+        """A lower bound of the clearance at ``pose`` from the last exact one (-inf: none).
+
+        The footprint moved rigidly from the anchor pose: by ``d`` in translation and
+        ``dtheta`` about its centre, so none of its points moved more than
+        ``D = d + |dtheta| r_corner`` (a chord ``2 r sin(dtheta / 2) <= r |dtheta|``), and a
+        distance changes by at most the motion: ``c(pose) >= c_anchor - D``. Obstacles that
+        changed since (doors, events) drop the anchor.
+        """
+        if self._anchor is None:
+            return -math.inf
+        (x0, y0, t0), c0 = self._anchor
+        x, y, t = pose
+        return c0 - (math.hypot(x - x0, y - y0) + abs(wrap(t - t0)) * self._corner_radius)
+
+    def _clearance_at_most(self, value: float) -> bool:
+        """``clearance <= value`` at the current pose, computed exactly only when the lower
+        bound cannot decide it (1e-9 m covers the rounding of both)."""
+        if self._clear_now is None and self._lower_bound(self.pose) > value + 1e-9:
+            return False
+        return self.clearance <= value
+
+    def _obstacles_changed(self) -> None:
+        self._segs = None
+        self._clear_now = None
+        self._anchor = None
+
     def segments(self) -> np.ndarray:
         """All obstacles now: walls plus the closed or moving part of every door, ``(N, 4)``."""
         if self._segs is None:
@@ -178,9 +221,8 @@ class Simulator:
         if self.outcome is not None:
             return self.outcome
         dt = self.dt
-        if self._move_doors(dt):
-            # A moving door changed the obstacles: the clearance from the last step is stale.
-            self.clearance = self._clearance(self.pose)
+        # (A moving door changes the obstacles: _move_doors drops the stale clearance.)
+        self._move_doors(dt)
         self._accelerate(dt)
         vx, vy, om = self.velocity
         before = self.pose
@@ -188,7 +230,7 @@ class Simulator:
         reach = math.hypot(vx, vy) * dt + abs(om) * dt * math.hypot(
             self.robot.footprint.length / 2, self.robot.footprint.width / 2)
         n_sub = 1
-        if self.clearance <= reach + 1e-3:  # close to a wall: check the sweep finely
+        if self._clearance_at_most(reach + 1e-3):  # close to a wall: check the sweep finely
             n_sub = max(1, math.ceil(reach / SWEEP_RESOLUTION))
         pose = before
         for k in range(n_sub):
@@ -196,6 +238,7 @@ class Simulator:
             if n_sub > 1 and self._clearance(pose) <= 0.0:
                 break
         self.pose = pose
+        self._clear_now = None
         self.steps += 1
         self.time = self.steps * dt
         true_step = math.hypot(pose[0] - before[0], pose[1] - before[1])
@@ -203,8 +246,10 @@ class Simulator:
         self._update_odometry(before, pose, true_step)
         self._fire_events()
         # After the events, so a wall that appears on the robot or just ahead of it counts now.
-        self.clearance = self._clearance(pose)
-        self.min_clearance = min(self.min_clearance, self.clearance)
+        # The exact clearance is needed for the run's minimum only when it may be a new minimum
+        # (the lower bound says when it cannot); _judge asks for it near a wall.
+        if self._lower_bound(pose) <= self.min_clearance + 1e-9:
+            self.min_clearance = min(self.min_clearance, self.clearance)
         self._judge(vx, vy, om)
         return self.outcome
 
@@ -236,7 +281,7 @@ class Simulator:
                 step = rate * dt
                 d.opened = min(d.target, d.opened + step) if d.target > d.opened \
                     else max(d.target, d.opened - step)
-                self._segs = None
+                self._obstacles_changed()
                 moved = True
         return moved
 
@@ -281,20 +326,21 @@ class Simulator:
                 self.doors[did].target = 0.0
             for did in ev.open_doors:
                 self.doors[did].target = 1.0
-            self._segs = None
+            self._obstacles_changed()
 
     def _judge(self, vx: float, vy: float, om: float) -> None:
         rules = self.config.rules
-        if self.clearance <= 0.0:
+        if self._clearance_at_most(0.0):
             self.collisions += 1
             self.outcome = "collision"
             return
-        fp = self.robot.footprint
-        corners = footprint_corners(fp.length / 2, fp.width / 2, self.pose)
-        if shapely.contains_xy(self._exit, corners[:, 0], corners[:, 1]).all() and \
-                self._exit.contains(Polygon(corners)):
-            self.outcome = "exit"
-            return
+        if self._in_exit_box():
+            fp = self.robot.footprint
+            corners = footprint_corners(fp.length / 2, fp.width / 2, self.pose)
+            if shapely.contains_xy(self._exit, corners[:, 0], corners[:, 1]).all() and \
+                    self._exit.contains(Polygon(corners)):
+                self.outcome = "exit"
+                return
         if math.hypot(vx, vy) > rules.idle_speed or abs(om) > rules.idle_speed:
             self._still_since = self.time
         elif self.time - self._still_since >= rules.idle_limit_s:
@@ -302,6 +348,20 @@ class Simulator:
             return
         if self.time >= rules.time_limit_s - 1e-9:
             self.outcome = "timeout"
+
+    def _in_exit_box(self) -> bool:
+        """All footprint corners inside the exit's bounding box (needed to be inside the exit;
+        plain floats, as this runs every physics step)."""
+        x0, y0, x1, y1 = self._exit_box
+        fp = self.robot.footprint
+        x, y, th = self.pose
+        c, s = math.cos(th), math.sin(th)
+        hx, hy = fp.length / 2, fp.width / 2
+        for lx, ly in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)):
+            cx, cy = x + c * lx - s * ly, y + s * lx + c * ly
+            if not (x0 <= cx <= x1 and y0 <= cy <= y1):
+                return False
+        return True
 
     # ---- sensing -----------------------------------------------------------------------------
     def scan(self) -> LaserScan:
