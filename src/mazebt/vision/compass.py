@@ -197,7 +197,8 @@ def refine_angle(e1: float, f: dict[str, np.ndarray], votes: int,
     flags = set()
     if abs(e_z) > math.radians(cfg.large_misalignment_deg):
         flags.add(Quality.LARGE_MISALIGNMENT)
-    lines = tuple(LineFit(float(f["alpha"][i]), float(f["p"][i]), float(f["sigma_alpha"][i]),
-                          float(f["sigma_p"][i]), float(f["t_min"][i]), float(f["t_max"][i]),
-                          int(f["n"][i]), float(f["rms"][i])) for i in top)
+    cols = [f[k][top].tolist() for k in ("alpha", "p", "sigma_alpha", "sigma_p", "t_min",
+                                         "t_max", "n", "rms")]
+    lines = tuple(LineFit(a, p, sa, sp, t0, t1, int(n), rms)
+                  for a, p, sa, sp, t0, t1, n, rms in zip(*cols))
     return CompassResult(e_z, frozenset(flags), lines, votes)

@@ -85,18 +85,20 @@ def corridor_walls(mm: Minimap, cfg: JunctionConfig, occupied: np.ndarray | None
     x_lo, x_hi = cfg.wall_window_m
     hy_w = None                                    # the hits' y inside the window, when needed
     out: list[float | None] = []
+    j0, ny = mm.j0, g.shape[1]
     for sign in (1, -1):
-        js = mm.j0 + sign * np.arange(1, lim + 1)
-        js = js[(js >= 0) & (js < g.shape[1])]
-        strong = np.flatnonzero(counts[js] >= need)
-        if len(strong) == 0:
+        # The columns j0 + sign k, k = 1..lim (inside the grid), nearest first.
+        side = counts[j0 + 1:min(j0 + lim, ny - 1) + 1] if sign > 0 else \
+            counts[max(j0 - lim, 0):j0][::-1]
+        strong = side >= need
+        first = int(strong.argmax()) if len(strong) else 0
+        if len(strong) == 0 or not strong[first]:
             out.append(None)
             continue
         # The wall's cells spread over neighbouring rows with noise: take the strongest row among
         # the first strong one and the next two, then the mean of the hits within 1.5 cells of it.
-        first = strong[0]
-        cand = js[first:first + 3]
-        j = int(cand[np.argmax(counts[cand])])
+        k = first + int(side[first:first + 3].argmax())
+        j = j0 + sign * (k + 1)
         yw = (j - mm.j0) * cell
         if hy_w is None:
             hy_w = mm.hy[(mm.hx >= x_lo) & (mm.hx <= x_hi)]
@@ -280,12 +282,16 @@ def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
     j_lo, j_hi = max(mm.j0 - s + 1 - side, 0), min(mm.j0 + side, ny - s)
     if i_hi < i_lo or j_hi < j_lo:
         return None
+    region = g[i_lo:i_hi + s, j_lo:j_hi + s]
+    need = cfg.open_space_free_fraction * s * s
+    if not _may_hold_square(region == FREE, s, need):
+        return None
     # One summed-area table counts both: free cells weigh 1, occupied ones 2**16 (int32 holds
     # any sum: 2**16 times the grid's cell count stays below 2**31 for grids up to 32 768 cells;
     # larger grids use int64).
     big = 1 << 16
     lut = _OPEN_LUT32 if nx * ny < (1 << 15) else _OPEN_LUT64
-    code = np.take(lut, g[i_lo:i_hi + s, j_lo:j_hi + s])
+    code = np.take(lut, region)
     # Window sums separably: along x over the code, then along y over the (smaller) result.
     t = np.zeros((code.shape[0] + 1, code.shape[1]), dtype=code.dtype)
     np.cumsum(code, axis=0, out=t[1:])
@@ -293,11 +299,29 @@ def open_space(mm: Minimap, cfg: JunctionConfig) -> float | None:
     u = np.zeros((rows_s.shape[0], rows_s.shape[1] + 1), dtype=code.dtype)
     np.cumsum(rows_s, axis=1, out=u[:, 1:])
     box = u[:, s:] - u[:, :-s]                                   # (i_hi-i_lo+1, j_hi-j_lo+1)
-    sub = (box < big) & (box >= cfg.open_space_free_fraction * s * s)
+    sub = (box < big) & (box >= need)
     rows = np.flatnonzero(sub.any(axis=1))
     if len(rows) == 0:
         return None
     return max(0.0, (i_lo + int(rows[0]) - mm.i0) * cell - cell / 2)
+
+
+def _may_hold_square(free: np.ndarray, s: int, need: float) -> bool:
+    """Whether some ``s`` x ``s`` window of ``free`` may hold ``need`` free cells: a cheap
+    necessary test that spares the summed-area table in corridors.
+
+    A window's row holds at most ``min(s, f_i)`` free cells, ``f_i`` the row's free cells across
+    the whole region, so a window of rows ``i..i+s-1`` holds at most
+    ``sum_i min(s, f_i)`` (likewise for columns); if no s consecutive rows (or columns) reach
+    ``need`` this way, no window does.
+    """
+    for axis in (1, 0):
+        per = np.minimum(np.count_nonzero(free, axis=axis), s)
+        c = np.cumsum(per)
+        best = c[s - 1] if len(c) == s else max(c[s - 1], int((c[s:] - c[:-s]).max()))
+        if best < need:
+            return False
+    return True
 
 
 def analyse(mm: Minimap, cfg: JunctionConfig, door: DoorConfig) -> Analysis:
@@ -409,14 +433,43 @@ def _door(mm: Minimap, front: float, cfg: JunctionConfig,
     wall_r = rows[idx, j0 - 1 - nr] == OCCUPIED
     # Width between the first blocked cells' centres, i.e. the wall lines.
     widths = (nl + nr + 2) * cell
-    width = float(np.median(widths))
+    w_sorted = sorted(widths.tolist())
+    width = _median(w_sorted)
     tol = door.tolerance_m
     # Noise and dropouts leave some wall cells unseen: most rows must show both walls, and the
     # width must hold steady over most of them.
-    lo, hi = np.percentile(widths, [10, 90])
-    steady = float(hi - lo) <= 2 * tol
-    walls = float(np.mean(wall_l)) >= door.wall_seen_fraction and \
-        float(np.mean(wall_r)) >= door.wall_seen_fraction
+    spread = _percentile(w_sorted, 90) - _percentile(w_sorted, 10)
+    if abs(spread - 2 * tol) <= 1e-9:
+        # At the limit itself the rounding of the interpolation decides: numpy's, as always.
+        lo, hi = np.percentile(widths, [10, 90])
+        spread = float(hi - lo)
+    steady = spread <= 2 * tol
+    n_rows = len(wall_l)   # (count / rows: np.mean of the booleans, without its overhead)
+    walls = int(np.count_nonzero(wall_l)) / n_rows >= door.wall_seen_fraction and \
+        int(np.count_nonzero(wall_r)) / n_rows >= door.wall_seen_fraction
     is_door = bool(walls and steady
                    and door.end_wall_min_m - tol <= width <= door.end_wall_max_m + tol)
     return width, is_door
+
+
+def _median(v: list[float]) -> float:
+    """The median of sorted values (the mean of the two middle ones for an even count, as
+    ``np.median``; plain floats, as the door check has a handful of rows)."""
+    n = len(v)
+    return v[n // 2] if n % 2 else (v[n // 2 - 1] + v[n // 2]) / 2
+
+
+def _percentile(v: list[float], q: float) -> float:
+    """The q-th percentile of sorted values with linear interpolation (``np.percentile``'s
+    default): at the virtual index ``i = (n - 1) q / 100``, with ``g = i - floor(i)``,
+    ``v_lo + g (v_hi - v_lo)`` (``v_hi - (1 - g) (v_hi - v_lo)`` when ``g >= 1/2``)."""
+    n = len(v)
+    i = (n - 1) * (q / 100)
+    k = math.floor(i)
+    if i >= n - 1:
+        return v[-1]
+    a, b = v[k], v[k + 1]
+    g = i - k
+    d = b - a
+    return b - d * (1 - g) if g >= 0.5 else a + d * g
+

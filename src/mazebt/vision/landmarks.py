@@ -132,7 +132,16 @@ def from_fits(f: dict[str, np.ndarray], cfg: LandmarkConfig) -> tuple[WallLine, 
     length = f["t_max"] - f["t_min"]
     keep = np.flatnonzero((f["n"] >= cfg.min_points) & (length >= cfg.min_length_m))
     keep = keep[np.argsort(-length[keep])][:cfg.max_lines]
-    return tuple(_wall(LineFit(float(f["alpha"][i]), float(f["p"][i]),
-                               float(f["sigma_alpha"][i]), float(f["sigma_p"][i]),
-                               float(f["t_min"][i]), float(f["t_max"][i]), int(f["n"][i]),
-                               float(f["rms"][i]))) for i in keep)
+    if len(keep) == 0:
+        return ()
+    # What _wall(LineFit(...)) makes of each kept piece, from plain floats (a few per scan,
+    # where numpy's per-element indexing and the intermediate records were most of the cost).
+    cols = [f[k][keep].tolist() for k in ("alpha", "p", "sigma_alpha", "sigma_p", "t_min",
+                                          "t_max", "n")]
+    out = []
+    for a, p, sa, sp, t0, t1, n in zip(*cols):
+        c, s = math.cos(a), math.sin(a)
+        out.append(WallLine(a, p, (round(p * c - t0 * s, 4), round(p * s + t0 * c, 4)),
+                            (round(p * c - t1 * s, 4), round(p * s + t1 * c, 4)), int(n),
+                            max(sa, 1e-4), max(sp, 1e-4)))
+    return tuple(out)

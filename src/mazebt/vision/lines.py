@@ -75,19 +75,23 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit | None:
     return LineFit(a, p, sig_a, rms / math.sqrt(n), float(t.min()), float(t.max()), n, rms)
 
 
-def fit_groups(x: np.ndarray, y: np.ndarray, starts: np.ndarray) -> dict[str, np.ndarray]:
+def fit_groups(x: np.ndarray, y: np.ndarray, starts: np.ndarray,
+               sizes: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Total-least-squares fits of consecutive groups of points, all at once.
 
     Args:
         x, y: points ordered so that each group is contiguous.
         starts: index of each group's first point (increasing; the last group runs to the end).
+        sizes: each group's number of points, when the caller has them already.
 
     Returns:
         Arrays (one entry per group): ``alpha``, ``p`` (>= 0), ``n``, ``rms``, ``sigma_alpha``,
         ``sigma_p``, ``t_min``, ``t_max`` (extent along ``(-sin a, cos a)``), as in
         :func:`fit_line`.
     """
-    n = (np.append(starts[1:], len(x)) - starts).astype(float)
+    if sizes is None:
+        sizes = np.append(starts[1:], len(x)) - starts
+    n = sizes.astype(float)
     sx, sy = np.add.reduceat(x, starts), np.add.reduceat(y, starts)
     xm, ym = sx / n, sy / n
     sxx = np.add.reduceat(x * x, starts) - sx * xm
@@ -103,7 +107,7 @@ def fit_groups(x: np.ndarray, y: np.ndarray, starts: np.ndarray) -> dict[str, np
     j_res = np.maximum(sxx * c * c + 2 * sxy * s * c + syy * s * s, 0.0)
     spread = np.maximum(sxx * s * s - 2 * sxy * s * c + syy * c * c, 1e-12)
     rms = np.sqrt(j_res / np.maximum(n - 2, 1))
-    owner = np.repeat(np.arange(len(starts)), n.astype(np.int64))
+    owner = np.repeat(np.arange(len(starts)), sizes)
     t = y * c[owner] - x * s[owner]
     return {"alpha": a, "p": p, "n": n, "rms": rms, "sigma_alpha": rms / np.sqrt(spread),
             "sigma_p": rms / np.sqrt(n), "t_min": np.minimum.reduceat(t, starts),
@@ -124,11 +128,9 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     Returns:
         The :func:`fit_groups` arrays, empty when nothing qualifies.
     """
-    empty = {k: np.zeros(0) for k in ("alpha", "p", "n", "rms", "sigma_alpha", "sigma_p",
-                                      "t_min", "t_max")}
     n_a, n_pts = len(angles), len(x)
     if n_a == 0 or n_pts == 0:
-        return empty
+        return _empty()
     # All angles at once: row k holds p_i = x_i cos a_k + y_i sin a_k (and t_i along the line).
     cs, sn = np.cos(angles), np.sin(angles)
     P = np.multiply.outer(cs, x)
@@ -143,7 +145,7 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     pk = np.flatnonzero((hist[1:-1] >= hist[:-2]) & (hist[1:-1] > hist[2:])
                         & (hist[1:-1] >= min_points)) + 1
     if len(pk) == 0:
-        return empty
+        return _empty()
     ak = pk // nb                                                     # each peak's angle
     centres = lo[ak] + (pk % nb - 1) * p_step
     # Nearest peak of every point among its own angle's peaks: row k is shifted by k * span
@@ -157,18 +159,20 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
         idx = np.searchsorted(0.5 * (shifted[1:] + shifted[:-1]), q, side="right")
     else:
         idx = np.zeros(len(q), dtype=np.int64)
-    sel = np.flatnonzero(np.abs(q - shifted[idx]) < inlier)
+    inl = np.abs(q - shifted[idx]) < inlier
+    sel = np.flatnonzero(inl)
     if len(sel) == 0:
-        return empty
+        return _empty()
     pt = sel % n_pts
     T = np.multiply.outer(-sn, x)
     T += np.multiply.outer(cs, y)                                     # t_i = y c - x s
     # One sort key per point: line label first, position along the line second (|t| < 100 m).
-    key = idx[sel] * 200.0 + T.ravel()[sel]
+    lab = idx[inl]
+    key = lab * 200.0 + T.ravel()[sel]
     order = np.argsort(key)
     key = key[order]
     xx, yy = x[pt[order]], y[pt[order]]
-    lab = np.floor((key + 100.0) / 200.0)
+    lab = lab[order]            # = floor((key + 100) / 200): |t| < 100 m
     brk = lab[1:] != lab[:-1]
     if gap is not None:
         brk |= (key[1:] - key[:-1]) > gap
@@ -176,11 +180,17 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     sizes = np.append(starts[1:], len(key)) - starts
     keep = sizes >= min_points
     if not keep.any():
-        return empty
+        return _empty()
     if not keep.all():
         # Drop small pieces before fitting: keep the kept groups' points contiguous.
         sel = np.repeat(keep, sizes)
         xx, yy = xx[sel], yy[sel]
         sizes = sizes[keep]
         starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-    return fit_groups(xx, yy, starts)
+    return fit_groups(xx, yy, starts, sizes)
+
+
+def _empty() -> dict[str, np.ndarray]:
+    """The :func:`fit_groups` arrays of no line."""
+    return {k: np.zeros(0) for k in ("alpha", "p", "n", "rms", "sigma_alpha", "sigma_p",
+                                     "t_min", "t_max")}
