@@ -600,7 +600,7 @@ class Localiser:
             for i in range(len(rows)):
                 if hit[i]:
                     if self.learn_map:
-                        wm.merge(idx[i], _map_observation(post[i]))
+                        wm.merge_row(idx[i], post[i])
                     continue
                 if near[i] or not self.learn_map:
                     rejected += 1

@@ -412,11 +412,29 @@ class WallMap:
         Returns:
             The updated wall.
         """
+        oc, pts = obs.cov, obs.points
+        return self._merge(index, obs.alpha, obs.r, float(oc[0, 0]), float(oc[0, 1]),
+                           float(oc[1, 1]), float(pts[0, 0]), float(pts[0, 1]),
+                           float(pts[1, 0]), float(pts[1, 1]))
+
+    def merge_row(self, index: int, row: tuple[float, ...]) -> MapWall:
+        """:meth:`merge` of an observation given as a row of :func:`observation_row` (the
+        per-tick path: no arrays built for it).
+
+        Args:
+            index: the wall's index.
+            row: ``(alpha_w, r_w, S_aa, S_ar, S_rr, qx1, qy1, qx2, qy2)``.
+
+        Returns:
+            The updated wall.
+        """
+        return self._merge(index, *row)
+
+    def _merge(self, index: int, oa: float, orr: float, oaa: float, oar: float, orr_: float,
+               x1: float, y1: float, x2: float, y2: float) -> MapWall:
         # written out in scalars: numpy's per-call overhead on 2 x 2 arrays is most of the cost.
         # S = Sigma_i + Sigma_o = [[a, b], [b, d]],  K = Sigma_i S^-1,  Sigma = (I - K) Sigma_i
         w = self._walls[index]
-        oa, orr, oc = obs.alpha, obs.r, obs.cov
-        oaa, oar, orr_ = float(oc[0, 0]), float(oc[0, 1]), float(oc[1, 1])
         if abs(wrap_angle(oa - w.alpha)) > math.pi / 2:
             oa, orr, oar = wrap_angle(oa + math.pi), -orr, -oar      # the same line, flipped
         pa, pq, pu = float(w.cov[0, 0]), float(w.cov[0, 1]), float(w.cov[1, 1])
@@ -442,9 +460,7 @@ class WallMap:
         onx, ony = math.cos(w.alpha), math.sin(w.alpha)
         otx, oty = -ony, onx
         s_all = [(w.r * onx + s_ * otx) * tx + (w.r * ony + s_ * oty) * ty for s_ in (w.s0, w.s1)]
-        pts = obs.points
-        s_all += [float(pts[0, 0]) * tx + float(pts[0, 1]) * ty,
-                  float(pts[1, 0]) * tx + float(pts[1, 1]) * ty]
+        s_all += [x1 * tx + y1 * ty, x2 * tx + y2 * ty]
         new = MapWall(w.id, alpha, r, cov, min(s_all), max(s_all), w.hits + 1)
         self._walls[index] = new
         if self._arrays is not None:   # keep the stacked arrays current instead of rebuilding
