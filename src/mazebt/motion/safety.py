@@ -66,11 +66,40 @@ class PointMemory:
         self.seconds = seconds
         self.stride = stride
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
-        # Remembered points (odometry frame) of all kept scans, oldest first, and each point's
-        # scan stamp: one array each instead of a list of scans to concatenate every tick.
-        self._x = np.zeros(0)
-        self._y = np.zeros(0)
-        self._t = np.zeros(0)
+        # Remembered points (odometry frame) of the kept scans, oldest first, with each point's
+        # scan stamp, in buffers: rows lo..hi hold them; a new scan goes at hi and old scans
+        # leave at lo, so nothing is concatenated per tick.
+        self._buf = np.zeros((3, 256))     # x, y, stamp
+        self._lo = self._hi = 0
+
+    def _forget(self, stamp: float) -> None:
+        """Drop the points of scans older than ``seconds`` (keeping the order of the rest)."""
+        lo, hi = self._lo, self._hi
+        if hi == lo:
+            return
+        fresh = stamp - self._buf[2, lo:hi] <= self.seconds
+        first = int(fresh.argmax())
+        if not fresh[first]:
+            self._lo = self._hi = 0
+        elif fresh[first:].all():
+            self._lo = lo + first       # the usual case: the oldest scans leave
+        else:
+            kept = self._buf[:, lo:hi][:, fresh]
+            self._buf[:, lo:lo + kept.shape[1]] = kept
+            self._hi = lo + kept.shape[1]
+
+    def _room(self, m: int) -> None:
+        """Make room for ``m`` more points after the kept ones."""
+        lo, hi = self._lo, self._hi
+        if hi + m <= self._buf.shape[1]:
+            return
+        n = hi - lo
+        cap = self._buf.shape[1]
+        while n + m > cap // 2:
+            cap *= 2
+        buf = np.zeros((3, cap))
+        buf[:, :n] = self._buf[:, lo:hi]
+        self._buf, self._lo, self._hi = buf, 0, n
 
     def update(self, stamp: float, points: np.ndarray, pose, fov: tuple[float, float] = (-2.0, 2.0)
                ) -> np.ndarray:
@@ -87,16 +116,17 @@ class PointMemory:
         qx, qy = pts[:, 0], pts[:, 1]
         keep = qx * qx + qy * qy < self.radius * self.radius
         qx, qy = qx[keep], qy[keep]
-        # Forget scans older than ``seconds`` (the points of the scans before this one).
-        if len(self._t):
-            fresh = stamp - self._t <= self.seconds
-            if not fresh.all():
-                self._x, self._y, self._t = self._x[fresh], self._y[fresh], self._t[fresh]
-        ox, oy = self._x, self._y
-        self._x = np.concatenate((ox, x + c * qx - s * qy))
-        self._y = np.concatenate((oy, y + s * qx + c * qy))
-        self._t = np.concatenate((self._t, np.full(len(qx), float(stamp))))
+        m = len(qx)
+        self._forget(stamp)
+        self._room(m)
+        lo, hi = self._lo, self._hi
+        buf = self._buf
+        ox, oy = buf[0, lo:hi], buf[1, lo:hi]          # the scans before this one
         dx, dy = ox - x, oy - y
+        buf[0, hi:hi + m] = x + c * qx - s * qy
+        buf[1, hi:hi + m] = y + s * qx + c * qy
+        buf[2, hi:hi + m] = stamp
+        self._hi = hi + m
         bx = c * dx + s * dy
         by = -s * dx + c * dy
         if fov[0] <= -0.5 * math.pi and fov[1] >= 0.5 * math.pi:
