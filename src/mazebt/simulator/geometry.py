@@ -11,6 +11,7 @@ nearest hit. With ``K`` (wall, beam) pairs in view the cost is O(N + K) instead 
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -73,7 +74,11 @@ def raycast(
         ``(beams,)`` distances; ``inf`` where a beam hits nothing within ``max_range``.
     """
     out = np.full(beams, np.inf)
-    s = near(segs, x, y, max_range)
+    x0, y0, x1, y1 = _extent(segs)
+    if x - max_range <= x0 and x1 <= x + max_range and y - max_range <= y0 and y1 <= y + max_range:
+        s = segs        # all of them are within range (a maze smaller than the laser's reach)
+    else:
+        s = near(segs, x, y, max_range)
     if len(s) == 0:
         return out
     ax, ay = s[:, 0] - x, s[:, 1] - y
@@ -106,13 +111,37 @@ def raycast(
     owner = np.repeat(np.arange(len(counts)) % len(s), counts)
     starts = np.cumsum(counts) - counts
     beam = np.repeat(i0 - starts, counts) + np.arange(total)
-    phi = angle0 + increment * np.arange(beams)
+    phi = angle0 + _steps(increment, beams)
     cu, su = np.cos(phi), np.sin(phi)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = c[owner] / (nx[owner] * cu[beam] + ny[owner] * su[beam])
     t[~(t >= 0)] = np.inf
     np.minimum.at(out, beam, t)
     out[out > max_range] = np.inf
+    return out
+
+
+_extent_of: list = [None, (0.0, 0.0, 0.0, 0.0)]   # the last segment array and its extent
+
+
+def _extent(segs: np.ndarray) -> tuple[float, float, float, float]:
+    """``(x_min, y_min, x_max, y_max)`` over all end points. Kept for the last read-only array
+    asked (the simulator passes the same one until its obstacles change)."""
+    if segs is not _extent_of[0] or segs.flags.writeable:
+        if len(segs) == 0:
+            ext = (math.inf, math.inf, -math.inf, -math.inf)
+        else:
+            xs, ys = segs[:, 0::2], segs[:, 1::2]
+            ext = (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max()))
+        _extent_of[:] = [segs, ext]
+    return _extent_of[1]
+
+
+@functools.lru_cache(maxsize=8)
+def _steps(increment: float, beams: int) -> np.ndarray:
+    """``increment * k`` for k = 0..beams-1 (the beam angles less the first), cached."""
+    out = increment * np.arange(beams)
+    out.setflags(write=False)
     return out
 
 

@@ -170,6 +170,9 @@ class Simulator:
             rows += [s for d in self.doors.values() if (s := d.current()) is not None]
             self._segs = np.array(rows, dtype=float).reshape(-1, 4)
             self._laser_segs = with_end_caps(self._segs, self.config.laser.wall_thickness_m)
+            # Read-only: they are rebuilt, never changed in place (the ray cast keeps their extent).
+            self._segs.setflags(write=False)
+            self._laser_segs.setflags(write=False)
         return self._segs
 
     def laser_segments(self) -> np.ndarray:
