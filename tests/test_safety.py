@@ -106,3 +106,65 @@ def test_safe_reference_slows_down_before_a_wall_and_passes_a_clear_way():
     # backing away from it is untouched
     assert safe_reference(BaseReference(-0.5, 0.0, 0.0), wall, rc.footprint, mc.safety) == \
         (BaseReference(-0.5, 0.0, 0.0), 1.0)
+
+
+def _safe_reference_plain(ref, points, footprint, params):
+    """The guard written out directly: each variant's k by its own bisection, one sweep test
+    (all points, all horizon times) per trial."""
+    hx = footprint.length / 2 + params.margin
+    hy = footprint.width / 2 + params.margin
+    t = np.linspace(params.horizon / params.steps, params.horizon, int(params.steps))
+    allowed = np.maximum(np.minimum(hx - np.abs(points[:, 0]), hy - np.abs(points[:, 1])), 0.0) \
+        + 1e-9
+
+    def ok(c, k):
+        return bool(np.all(_depth_reference(points, BaseReference(c.vx * k, c.vy * k,
+                                                                  c.omega * k), t, hx, hy)
+                           <= allowed))
+
+    if ok(ref, 1.0):
+        return ref, 1.0
+    w = 0.2
+    norm = ref.vx ** 2 + ref.vy ** 2 + w * w * ref.omega ** 2
+    best, best_score = BaseReference(), 0.0
+    variants = [ref]
+    for keep in ((0, 1, 1), (1, 0, 1), (1, 1, 0), (0, 0, 1), (0, 1, 0), (1, 0, 0)):
+        c = BaseReference(ref.vx * keep[0], ref.vy * keep[1], ref.omega * keep[2])
+        if not c.is_zero and c != ref and c not in variants:
+            variants.append(c)
+    for c in variants:
+        if ok(c, 1.0):
+            k = 1.0
+        else:
+            lo, hi = 0.0, 1.0
+            for _ in range(7):
+                mid = (lo + hi) / 2
+                lo, hi = (mid, hi) if ok(c, mid) else (lo, mid)
+            k = lo
+        cand = BaseReference(c.vx * k, c.vy * k, c.omega * k)
+        score = (cand.vx * ref.vx + cand.vy * ref.vy + w * w * cand.omega * ref.omega) / norm
+        if score > best_score + 1e-9:
+            best, best_score = cand, score
+    return best, best_score
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_safe_reference_equals_the_plain_bisection_of_every_variant(seed):
+    rc, mc = load_robot_config(), load_motion_config()
+    rng = np.random.default_rng(seed)
+    # a corridor with a wall piece across it and some clutter, near enough to block
+    xs = np.linspace(-1.0, 1.5, 60)
+    pts = np.concatenate((np.column_stack((xs, np.full(60, 0.27))),
+                          np.column_stack((xs, np.full(60, -0.3))),
+                          np.column_stack((np.full(15, 0.35), np.linspace(-0.3, 0.0, 15))),
+                          rng.uniform(-0.6, 0.6, (10, 2))))
+    pts = pts[np.minimum(0.13 - np.abs(pts[:, 0]), 0.23 - np.abs(pts[:, 1])) < 0.0]  # not inside
+    blocked = 0
+    for _ in range(6):
+        ref = BaseReference(*rng.uniform([-0.5, -0.4, -1.2], [0.5, 0.4, 1.2]))
+        (got, k) = safe_reference(ref, pts, rc.footprint, mc.safety)
+        (want, k_want) = _safe_reference_plain(ref, pts, rc.footprint, mc.safety)
+        assert (got.vx, got.vy, got.omega, k) == \
+            pytest.approx((want.vx, want.vy, want.omega, k_want), abs=1e-12)
+        blocked += k < 1.0
+    assert blocked >= 2   # the scene blocks most requests: the bisections are exercised

@@ -153,16 +153,27 @@ def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: floa
 
 def _depth(x: np.ndarray, y: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float
            ) -> np.ndarray:
-    """:func:`_penetration` for points given as x and y columns.
+    """:func:`_penetration` for points given as x and y columns."""
+    return _depths(x, y, [(ref.vx, ref.vy, ref.omega)], t, hx, hy)[0]
+
+
+def _depths(x: np.ndarray, y: np.ndarray, cmds: list[tuple[float, float, float]], t: np.ndarray,
+            hx: float, hy: float) -> np.ndarray:
+    """Depth of every point at every horizon time for several commands at once,
+    ``(len(cmds), len(t), N)``; each command's slice is what it alone would give.
 
     Pose after time t under constant body velocity (midpoint rule for the translation),
     ``theta = omega t``, ``p = t R(theta/2) (v_x, v_y)``; a point q in that pose's frame is
     ``l = R(-theta) (q - p)``; its depth is ``min(h_x - |l_x|, h_y - |l_y|)``.
     """
-    th = ref.omega * t
+    j, n_t = len(cmds), len(t)
+    v = np.array(cmds, dtype=float)                   # (J, 3)
+    vx, vy, om = (np.repeat(v[:, i], n_t) for i in range(3))
+    tt = np.tile(t, j)                                 # every command's times, one after another
+    th = om * tt
     cm, sm = np.cos(th / 2), np.sin(th / 2)
-    px = t * (cm * ref.vx - sm * ref.vy)
-    py = t * (sm * ref.vx + cm * ref.vy)
+    px = tt * (cm * vx - sm * vy)
+    py = tt * (sm * vx + cm * vy)
     c, s = np.cos(th)[:, None], np.sin(th)[:, None]
     dx = x[None, :] - px[:, None]
     dy = y[None, :] - py[:, None]
@@ -174,7 +185,7 @@ def _depth(x: np.ndarray, y: np.ndarray, ref: BaseReference, t: np.ndarray, hx: 
     np.abs(ly, out=ly)
     np.subtract(hx, lx, out=lx)
     np.subtract(hy, ly, out=ly)
-    return np.minimum(lx, ly, out=lx)
+    return np.minimum(lx, ly, out=lx).reshape(j, n_t, len(x))
 
 
 @functools.lru_cache(maxsize=8)
@@ -223,25 +234,41 @@ def safe_reference(
     np.maximum(allowed, 0.0, out=allowed)
     allowed += 1e-9
 
-    def ok_cmd(cmd: BaseReference) -> bool:
-        return bool((_depth(nx, ny, cmd, t, hx, hy) <= allowed).all())
+    def ok_many(cmds: list[tuple[float, float, float]]) -> list[bool]:
+        """Whether each command's sweep keeps clear (all commands in one batch)."""
+        if not cmds:
+            return []
+        clear = _depths(nx, ny, cmds, t, hx, hy) <= allowed
+        return clear.reshape(len(cmds), -1).all(axis=1).tolist()
 
-    def ok(k: float) -> bool:
-        return ok_cmd(BaseReference(ref.vx * k, ref.vy * k, ref.omega * k))
+    def scaled(c: BaseReference, k: float) -> tuple[float, float, float]:
+        return (c.vx * k, c.vy * k, c.omega * k)
 
-    if ok(1.0):
+    if ok_many([scaled(ref, 1.0)])[0]:
         return ref, 1.0
     # Blocked: of the request and the request with some of its parts dropped (forward, sideways,
     # rotation), each scaled down until safe, send the one that keeps most of the request. This
     # lets the robot slide sideways or rotate to line up with a narrow mouth instead of freezing.
+    # Each part is scaled by the largest k in [0, 1] that keeps clear: k = 1 if that is clear,
+    # else by bisection (7 halvings from [0, 1]; 0 if nothing passes). The parts' bisections are
+    # independent, so each step tests all parts still searching in one batch.
+    parts = _parts(ref)
+    lo, hi = [0.0] * len(parts), [1.0] * len(parts)
+    at_one = [False] + ok_many([scaled(p, 1.0) for p in parts[1:]])   # the request: blocked
+    active = [i for i, clear in enumerate(at_one) if not clear]
+    for _ in range(7):
+        mids = [(lo[i] + hi[i]) / 2 for i in active]
+        for i, mid, clear in zip(active, mids,
+                                 ok_many([scaled(parts[i], m) for i, m in zip(active, mids)])):
+            if clear:
+                lo[i] = mid
+            else:
+                hi[i] = mid
     best, best_score = STOP_REF, 0.0
     w = ROTATION_WEIGHT
     norm = ref.vx * ref.vx + ref.vy * ref.vy + w * w * ref.omega * ref.omega
-    for part in _parts(ref):
-        def ok_part(k: float, part=part) -> bool:
-            return ok_cmd(BaseReference(part.vx * k, part.vy * k, part.omega * k))
-
-        k = 1.0 if ok_part(1.0) else _largest(ok_part)
+    for part, clear, k in zip(parts, at_one, lo):
+        k = 1.0 if clear else k
         cand = BaseReference(part.vx * k, part.vy * k, part.omega * k)
         score = (cand.vx * ref.vx + cand.vy * ref.vy + w * w * cand.omega * ref.omega) / norm
         if score > best_score + 1e-9:
@@ -261,12 +288,3 @@ def _parts(ref: BaseReference) -> list[BaseReference]:
         if not cand.is_zero and cand != ref and cand not in out:
             out.append(cand)
     return out
-
-
-def _largest(ok) -> float:
-    """The largest k in [0, 1] with ok(k), by bisection (ok(0) assumed; 0 if nothing passes)."""
-    lo, hi = 0.0, 1.0
-    for _ in range(7):
-        mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo
