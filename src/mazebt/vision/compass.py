@@ -168,7 +168,7 @@ def _hough_table(cfg: CompassConfig):
 
 
 def refine_angle(e1: float, f: dict[str, np.ndarray], votes: int,
-                 cfg: CompassConfig) -> CompassResult:
+                 cfg: CompassConfig, among: np.ndarray | None = None) -> CompassResult:
     """Step 3: the count-weighted mean angle of the strong lines found at ``e_1 + k W``.
 
     Args:
@@ -178,14 +178,15 @@ def refine_angle(e1: float, f: dict[str, np.ndarray], votes: int,
             angle they would be truncated and biased).
         votes: the Hough peak's votes (reported).
         cfg: compass settings.
+        among: only these lines of ``f`` count (a mask; as if ``f`` held only them).
     """
     w = math.radians(cfg.world_angle_deg)
     step = math.radians(cfg.angle_step_deg)
     # Only real walls: long enough, supported enough and at the angle searched (a band across a
     # perpendicular wall near the robot holds many points but is a short, wrongly turned stub).
-    good = np.flatnonzero((f["t_max"] - f["t_min"] >= cfg.min_line_length_m)
-                          & (f["n"] >= cfg.min_line_points)
-                          & (np.abs(fold(f["alpha"] - e1, w)) <= step))
+    ok = ((f["t_max"] - f["t_min"] >= cfg.min_line_length_m) & (f["n"] >= cfg.min_line_points)
+          & (np.abs(fold(f["alpha"] - e1, w)) <= step))
+    good = np.flatnonzero(ok if among is None else ok & among)
     if len(good) == 0:
         # The strongest cell is no wall (no line long and straight enough): clutter.
         return CompassResult(None, frozenset({Quality.NO_STRONG_LINE}), votes=votes)

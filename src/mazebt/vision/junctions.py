@@ -169,7 +169,6 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
     seen = possible & free_beyond.any(axis=1)
     need = int(math.ceil(cfg.box_along_m / cell - 1e-9))
     need_seen = max(1, int(math.ceil(cfg.seen_min_m / cell - 1e-9)))
-    seen_sum = np.concatenate(([0], np.cumsum(seen)))
     # What closes a run on its far side: a side path's far wall comes back to the wall line
     # (occupied cells between the robot and the mouth) or runs across the box (occupied cells in
     # several of its rows). A wall that only steps out fills one or two rows of the box, along x:
@@ -181,8 +180,13 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
     nx = g.shape[0]
     close_rows = max(1, int(math.ceil(cfg.close_across_m / cell - 1e-9)))
     runs = []
+    seen_sum = None
     for i_s, i_e in _runs(possible):
-        if i_e - i_s + 1 < need or seen_sum[i_e + 1] - seen_sum[i_s] < need_seen:
+        if i_e - i_s + 1 < need:
+            continue
+        if seen_sum is None:
+            seen_sum = np.cumsum(seen).tolist()     # seen columns up to and including i
+        if seen_sum[i_e] - (seen_sum[i_s - 1] if i_s else 0) < need_seen:
             continue
         end = slice(i_e + 1, i_e + 3)
         across = int(occ_box[end].any(axis=0).sum()) >= close_rows

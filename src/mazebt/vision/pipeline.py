@@ -74,10 +74,11 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
             f = hough_fits(beams, e1, w, cfg.landmarks)
             h = cfg.compass.trust_half_m
             mid = 0.5 * (f["t_min"] + f["t_max"])
-            mx = f["p"] * np.cos(f["alpha"]) - mid * np.sin(f["alpha"])
-            my = f["p"] * np.sin(f["alpha"]) + mid * np.cos(f["alpha"])
+            ca, sa = np.cos(f["alpha"]), np.sin(f["alpha"])
+            mx = f["p"] * ca - mid * sa
+            my = f["p"] * sa + mid * ca
             inside = (np.abs(mx) <= h) & (np.abs(my) <= h)
-            comp = refine_angle(e1, {k: v[inside] for k, v in f.items()}, votes, cfg.compass)
+            comp = refine_angle(e1, f, votes, cfg.compass, among=inside)
             lines = from_fits(f, cfg.landmarks)
     else:
         comp = compass(beams.x, beams.y, cfg.compass)
