@@ -347,12 +347,13 @@ class Localiser:
             The 3 x 3 diagonal covariance in the body frame.
         """
         pn = self.config.process_noise
-        dist = math.hypot(d[0], d[1])
+        d0, d1, d2 = (float(v) for v in d)    # plain floats: numpy scalars are slow in math
+        dist = math.hypot(d0, d1)
         rw = pn.distance_random_walk ** 2 * dist
         sx = pn.distance_fraction * dist + pn.floor_m
         sy = pn.lateral_fraction * dist + pn.floor_m
-        st = pn.heading_per_rad * abs(d[2]) + pn.heading_per_m * dist + pn.floor_rad
-        return np.diag([sx ** 2 + rw, sy ** 2 + rw, st ** 2])
+        st = pn.heading_per_rad * abs(d2) + pn.heading_per_m * dist + pn.floor_rad
+        return np.array([[sx ** 2 + rw, 0.0, 0.0], [0.0, sy ** 2 + rw, 0.0], [0.0, 0.0, st ** 2]])
 
     def predict_increment(self, d: np.ndarray) -> bool:
         """Predict with a body-frame odometry increment (u dt = d, dt = 1).
@@ -365,8 +366,9 @@ class Localiser:
         """
         d = np.asarray(d, dtype=float).reshape(3)
         guard = self.config.odometry
-        if not np.all(np.isfinite(d)) or math.hypot(d[0], d[1]) > guard.max_step_m \
-                or abs(d[2]) > guard.max_step_rad:
+        d0, d1, d2 = d.tolist()
+        if not (math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2)) \
+                or math.hypot(d0, d1) > guard.max_step_m or abs(d2) > guard.max_step_rad:
             return False
         self._predict(d, 1.0, self.increment_noise(d))
         return True
