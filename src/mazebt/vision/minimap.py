@@ -117,18 +117,21 @@ def build_minimap(beams: Beams, e_z: float, cfg: MinimapConfig) -> Minimap:
         # k = rint((phi_cell + e_z - theta_0) / inc); cells outside the fan take no beam.
         pos = _beam_pos(cell, cfg.behind_m, cfg.ahead_m, cfg.half_width_m, a0, inc)
         k = np.rint(pos + e_z / inc).astype(np.int64)
-        inside = (k >= 0) & (k < n)
         # The farthest of the beam and its two neighbours (NaN ignored): a lone dropout or a
-        # short neighbour at a grazing wall leaves no uncleared streak.
+        # short neighbour at a grazing wall leaves no uncleared streak. Padded with NaN at both
+        # ends, so that a cell outside the fan (k < 0 or k >= n, clipped onto the padding)
+        # takes NaN and stays unknown.
         rr = beams.ranges
-        r3 = rr.copy()
-        np.fmax(r3[1:], rr[:-1], out=r3[1:])
-        np.fmax(r3[:-1], rr[1:], out=r3[:-1])
+        r3 = np.empty(n + 2)
+        r3[0] = r3[-1] = np.nan
+        r3[1:-1] = rr
+        np.fmax(r3[2:-1], rr[:-1], out=r3[2:-1])
+        np.fmax(r3[1:-2], rr[1:], out=r3[1:-2])
+        k += 1
         r = r3.take(k, mode="clip")
         r -= cfg.free_margin_m
-        free = rng < r                   # NaN (unreadable) compares False
-        free &= inside
-        grid = free.astype(np.uint8)     # FREE == 1, the rest UNKNOWN == 0
+        free = rng < r                   # NaN (unreadable, or outside the fan) compares False
+        grid = free.view(np.uint8)       # FREE == 1, the rest UNKNOWN == 0
         grid[i0, j0] = FREE  # the robot stands there
     c, s = math.cos(-e_z), math.sin(-e_z)
     hx = c * beams.x - s * beams.y
