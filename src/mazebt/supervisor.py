@@ -117,6 +117,9 @@ class Supervisor:
         self.bb.task_done = None
         self.log = SupervisorLog()
         self._tracker = display.StatusTracker(root)
+        # The task's leaves, in tree order (the tree is built once; the guard always runs).
+        self._task_leaves = [(n, p) for n, p in self._tracker.nodes
+                             if not n.children and getattr(n, "TYPE", "") != "safety_guard"]
         self._active = ""
         self.count = 0
 
@@ -183,9 +186,8 @@ class Supervisor:
             self.log.changes.append(StatusChange(tick, now, path, old.value, new.value))
         # The guard always runs; the active behaviour is the task's running leaf.
         active = ""
-        for node, path in self._tracker.nodes:
-            if node.status == Status.RUNNING and not node.children \
-                    and getattr(node, "TYPE", "") != "safety_guard":
+        for node, path in self._task_leaves:
+            if node.status == Status.RUNNING:
                 active = path
                 break
         if active != self._active:

@@ -527,8 +527,7 @@ class Localiser:
             nu_a = (z[0] - h_a + math.pi) % two_pi - math.pi
             nu_p = z[1] - e * pred
             g = e * (x * s - y * c)
-            wc = w.cov
-            wa, wb, wd = float(wc[0, 0]), float(wc[0, 1]), float(wc[1, 1])
+            wa, wb, _, wd = w.cov.ravel().tolist()
             r_aa = z[6] + wa
             r_ap = z[7] + g * wa + e * wb
             r_pp = z[8] + g * g * wa + 2.0 * g * e * wb + wd

@@ -368,10 +368,10 @@ class WallMap:
             if max(min(sa, sb) - w.s1, w.s0 - max(sa, sb)) > cfg.max_gap_m:
                 continue
             near[i] = True
-            c = w.cov
-            s_aa = float(c[0, 0]) + o[2]
-            s_rr = float(c[1, 1]) + o[4]
-            s_ar = float(c[0, 1]) + (-o[3] if f else o[3])
+            c00, c01, _, c11 = w.cov.ravel().tolist()
+            s_aa = c00 + o[2]
+            s_rr = c11 + o[4]
+            s_ar = c01 + (-o[3] if f else o[3])
             det = s_aa * s_rr - s_ar * s_ar
             if not det > 0.0:
                 continue
@@ -437,7 +437,7 @@ class WallMap:
         w = self._walls[index]
         if abs(wrap_angle(oa - w.alpha)) > math.pi / 2:
             oa, orr, oar = wrap_angle(oa + math.pi), -orr, -oar      # the same line, flipped
-        pa, pq, pu = float(w.cov[0, 0]), float(w.cov[0, 1]), float(w.cov[1, 1])
+        pa, pq, _, pu = w.cov.ravel().tolist()
         nu_a, nu_r = wrap_angle(oa - w.alpha), orr - w.r
         a, b, d = pa + oaa, pq + oar, pu + orr_
         det = a * d - b * b
