@@ -7,7 +7,11 @@ real-time factor, simulator included).
 
 Targets: vision + world model + tree + control <= 5 ms at p99 per tick; a run >= 50 x real time.
 
-    python benchmarks/bench_tick.py [--worlds corridor_left maze_simple ...] [--json FILE]
+    python benchmarks/bench_tick.py [--worlds corridor_left maze_simple ...] [--repeat N] [--json FILE]
+
+With ``--repeat N`` every world runs N times and each figure is the median over the runs (the
+runs are deterministic, only the timings vary); ``realtime_x_wall_max`` is the best run's. On a
+shared machine, compare two versions by running them alternately in one session.
 """
 
 from __future__ import annotations
@@ -63,12 +67,19 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--worlds", nargs="*", default=["corridor_left", "corridor_right_narrow",
                                                     "maze_simple", "maze_dynamic"])
+    ap.add_argument("--repeat", type=int, default=1, help="runs per world (median figures)")
     ap.add_argument("--json", help="also write the rows to this file")
     args = ap.parse_args()
     rows = []
+    load0 = os.getloadavg()[0]
     for w in args.worlds:
         tree = "corridor" if w.startswith("corridor") else "maze"
-        rows.append(measure(w, tree, 0))
+        runs = [measure(w, tree, 0) for _ in range(max(1, args.repeat))]
+        row = {k: (type(v)(round(float(np.median([r[k] for r in runs])), 3))
+                   if isinstance(v, (int, float)) and not isinstance(v, bool) else v)
+               for k, v in runs[0].items()}
+        row["realtime_x_wall_max"] = max(r["realtime_x_wall"] for r in runs)
+        rows.append(row)
         print(json.dumps(rows[-1]), flush=True)
     cols = list(rows[0])
     print("\n| " + " | ".join(cols) + " |\n|" + "---|" * len(cols))
@@ -76,7 +87,8 @@ def main() -> int:
         print("| " + " | ".join(str(r[c]) for c in cols) + " |")
     cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
     print(f"\n{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {os.cpu_count()} cores, {cpu}; "
-          f"Python {platform.python_version()}; load {os.getloadavg()[0]:.1f}")
+          f"Python {platform.python_version()}, numpy {np.__version__}; "
+          f"load {load0:.1f} before, {os.getloadavg()[0]:.1f} after; {args.repeat} run(s) per world")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)

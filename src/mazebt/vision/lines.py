@@ -171,7 +171,8 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     key = lab * 200.0 + T.ravel()[sel]
     order = np.argsort(key)
     key = key[order]
-    xx, yy = x[pt[order]], y[pt[order]]
+    po = pt[order]
+    xx, yy = x[po], y[po]
     lab = lab[order]            # = floor((key + 100) / 200): |t| < 100 m
     brk = lab[1:] != lab[:-1]
     if gap is not None:
