@@ -7,10 +7,15 @@ clear (bisection), so the robot slows smoothly instead of jerking to a stop; var
 request without its forward, sideways or rotating part are tried too, and the one that keeps most
 of the request is sent. Points already inside the margin only block motion that brings them
 closer.
+
+This runs every tick on up to a few thousand points, several times per tick while blocked, so
+the point arrays are kept as separate contiguous x and y columns and the fixed parts (beam
+trigonometry, horizon times) are cached; the arithmetic is the same as written in the formulas.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -19,11 +24,28 @@ from mazebt.motion.config import SafetyParams
 from mazebt.robot.config import Footprint
 from mazebt.robot.messages import BaseReference
 
+# The last beam geometry's angles (as bytes, to recognise it cheaply) and their cos and sin.
+_trig_cache: list = [b"", None, None]
+
+
+def _beam_trig(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of the beam angles, recomputed only when the scan geometry changes."""
+    key = angles.tobytes()
+    if key != _trig_cache[0]:
+        _trig_cache[:] = [key, np.cos(angles), np.sin(angles)]
+    return _trig_cache[1], _trig_cache[2]
+
 
 def scan_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray) -> np.ndarray:
-    """Valid laser returns as ``(N, 2)`` points in the robot frame."""
-    r, a = ranges[valid], angles[valid]
-    return np.column_stack((r * np.cos(a), r * np.sin(a)))
+    """Valid laser returns as ``(N, 2)`` points in the robot frame,
+    ``(r_i cos(theta_i), r_i sin(theta_i))``."""
+    angles = np.asarray(angles, dtype=float)
+    cos_a, sin_a = _beam_trig(angles)
+    r = ranges[valid]
+    out = np.empty((len(r), 2))
+    np.multiply(r, cos_a[valid], out=out[:, 0])
+    np.multiply(r, sin_a[valid], out=out[:, 1])
+    return out
 
 
 class PointMemory:
@@ -44,43 +66,134 @@ class PointMemory:
         self.seconds = seconds
         self.stride = stride
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
-        self._scans: list[tuple[float, np.ndarray]] = []
+        # Remembered points (odometry frame) of the kept scans, oldest first, with each point's
+        # scan stamp, in buffers: rows lo..hi hold them; a new scan goes at hi and old scans
+        # leave at lo, so nothing is concatenated per tick.
+        self._buf = np.zeros((3, 256))     # x, y, stamp
+        self._lo = self._hi = 0
+
+    def _forget(self, stamp: float) -> None:
+        """Drop the points of scans older than ``seconds`` (keeping the order of the rest)."""
+        lo, hi = self._lo, self._hi
+        if hi == lo:
+            return
+        fresh = stamp - self._buf[2, lo:hi] <= self.seconds
+        first = int(fresh.argmax())
+        if not fresh[first]:
+            self._lo = self._hi = 0
+        elif fresh[first:].all():
+            self._lo = lo + first       # the usual case: the oldest scans leave
+        else:
+            kept = self._buf[:, lo:hi][:, fresh]
+            self._buf[:, lo:lo + kept.shape[1]] = kept
+            self._hi = lo + kept.shape[1]
+
+    def _room(self, m: int) -> None:
+        """Make room for ``m`` more points after the kept ones."""
+        lo, hi = self._lo, self._hi
+        if hi + m <= self._buf.shape[1]:
+            return
+        n = hi - lo
+        cap = self._buf.shape[1]
+        while n + m > cap // 2:
+            cap *= 2
+        buf = np.zeros((3, cap))
+        buf[:, :n] = self._buf[:, lo:hi]
+        self._buf, self._lo, self._hi = buf, 0, n
 
     def update(self, stamp: float, points: np.ndarray, pose, fov: tuple[float, float] = (-2.0, 2.0)
                ) -> np.ndarray:
         """Remember this scan's points (robot frame at ``pose``); return them plus the recent
         points that now lie in the blind cone outside ``fov`` (inside it, this scan is what
-        counts: a door that opened is gone), all in the current robot frame."""
+        counts: a door that opened is gone), all in the current robot frame.
+
+        A remembered point ``w`` (odometry frame) is back in the robot frame at ``(x, y, a)`` as
+        ``b = R(-a) (w - (x, y))``; it is returned when its bearing ``atan2(b_y, b_x)`` lies
+        outside ``fov``."""
         x, y, a = pose
         c, s = math.cos(a), math.sin(a)
         pts = points[:: self.stride]
-        pts = pts[np.einsum("ij,ij->i", pts, pts) < self.radius * self.radius]
-        world = np.column_stack((x + c * pts[:, 0] - s * pts[:, 1],
-                                 y + s * pts[:, 0] + c * pts[:, 1]))
-        self._scans = [(t, p) for t, p in self._scans if stamp - t <= self.seconds]
-        self._scans.append((stamp, world))
-        old = np.concatenate([p for _, p in self._scans[:-1]]) if len(self._scans) > 1 \
-            else np.zeros((0, 2))
-        dx, dy = old[:, 0] - x, old[:, 1] - y
-        back = np.column_stack((c * dx + s * dy, -s * dx + c * dy))
-        bearing = np.arctan2(back[:, 1], back[:, 0])
-        back = back[(bearing < fov[0]) | (bearing > fov[1])]
-        return np.concatenate((points, back))
+        qx, qy = pts[:, 0], pts[:, 1]
+        keep = qx * qx + qy * qy < self.radius * self.radius
+        qx, qy = qx[keep], qy[keep]
+        m = len(qx)
+        self._forget(stamp)
+        self._room(m)
+        lo, hi = self._lo, self._hi
+        buf = self._buf
+        ox, oy = buf[0, lo:hi], buf[1, lo:hi]          # the scans before this one
+        dx, dy = ox - x, oy - y
+        buf[0, hi:hi + m] = x + c * qx - s * qy
+        buf[1, hi:hi + m] = y + s * qx + c * qy
+        buf[2, hi:hi + m] = stamp
+        self._hi = hi + m
+        bx = c * dx + s * dy
+        by = -s * dx + c * dy
+        if fov[0] <= -0.5 * math.pi and fov[1] >= 0.5 * math.pi:
+            # A point ahead (b_x > 0) has |bearing| < pi/2: inside the field of view, no atan2.
+            cand = np.flatnonzero(bx <= 0.0)
+            bearing = np.arctan2(by[cand], bx[cand])
+            sel = cand[(bearing < fov[0]) | (bearing > fov[1])]
+        else:
+            bearing = np.arctan2(by, bx)
+            sel = np.flatnonzero((bearing < fov[0]) | (bearing > fov[1]))
+        n = len(points)
+        out = np.empty((n + len(sel), 2))
+        out[:n] = points
+        out[n:, 0] = bx[sel]
+        out[n:, 1] = by[sel]
+        return out
 
 
 def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float) -> np.ndarray:
     """How deep each point sits inside the box at each horizon time, ``(len(t), N)`` (<=0: out)."""
-    # Pose after time t under constant body velocity (midpoint rule for the translation).
-    th = ref.omega * t
+    return _depth(np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1]), ref, t,
+                  hx, hy)
+
+
+def _depth(x: np.ndarray, y: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float
+           ) -> np.ndarray:
+    """:func:`_penetration` for points given as x and y columns."""
+    return _depths(x, y, [(ref.vx, ref.vy, ref.omega)], t, hx, hy)[0]
+
+
+def _depths(x: np.ndarray, y: np.ndarray, cmds: list[tuple[float, float, float]], t: np.ndarray,
+            hx: float, hy: float) -> np.ndarray:
+    """Depth of every point at every horizon time for several commands at once,
+    ``(len(cmds), len(t), N)``; each command's slice is what it alone would give.
+
+    Pose after time t under constant body velocity (midpoint rule for the translation),
+    ``theta = omega t``, ``p = t R(theta/2) (v_x, v_y)``; a point q in that pose's frame is
+    ``l = R(-theta) (q - p)``; its depth is ``min(h_x - |l_x|, h_y - |l_y|)``.
+    """
+    j, n_t = len(cmds), len(t)
+    v = np.array(cmds, dtype=float)                   # (J, 3)
+    vx, vy, om = (np.repeat(v[:, i], n_t) for i in range(3))
+    tt = np.tile(t, j)                                 # every command's times, one after another
+    th = om * tt
     cm, sm = np.cos(th / 2), np.sin(th / 2)
-    px = t * (cm * ref.vx - sm * ref.vy)
-    py = t * (sm * ref.vx + cm * ref.vy)
-    c, s = np.cos(th), np.sin(th)
-    dx = points[None, :, 0] - px[:, None]
-    dy = points[None, :, 1] - py[:, None]
-    lx = c[:, None] * dx + s[:, None] * dy
-    ly = -s[:, None] * dx + c[:, None] * dy
-    return np.minimum(hx - np.abs(lx), hy - np.abs(ly))
+    px = tt * (cm * vx - sm * vy)
+    py = tt * (sm * vx + cm * vy)
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    dx = x[None, :] - px[:, None]
+    dy = y[None, :] - py[:, None]
+    lx = c * dx
+    lx += s * dy
+    ly = -s * dx
+    ly += c * dy
+    np.abs(lx, out=lx)
+    np.abs(ly, out=ly)
+    np.subtract(hx, lx, out=lx)
+    np.subtract(hy, ly, out=ly)
+    return np.minimum(lx, ly, out=lx).reshape(j, n_t, len(x))
+
+
+@functools.lru_cache(maxsize=8)
+def _times(horizon: float, steps: int) -> np.ndarray:
+    """The predicted poses' times ``horizon k / steps``, k = 1..steps (cached: fixed settings)."""
+    t = np.linspace(horizon / steps, horizon, steps)
+    t.setflags(write=False)
+    return t
 
 
 def safe_reference(
@@ -109,33 +222,53 @@ def safe_reference(
     # commanded motion carries any of its corners over the horizon.
     radius = math.hypot(hx, hy)
     reach = radius + params.horizon * (math.hypot(ref.vx, ref.vy) + abs(ref.omega) * radius)
-    near = points[np.einsum("ij,ij->i", points, points) < reach * reach]
-    if len(near) == 0:
+    px, py = points[:, 0], points[:, 1]
+    m = px * px + py * py < reach * reach
+    if not m.any():
         return ref, 1.0
-    steps = int(params.steps)
-    t = np.linspace(params.horizon / steps, params.horizon, steps)
-    # Points already inside the grown box may not get deeper; all others must stay out.
-    allowed = np.maximum(_penetration(near, BaseReference(), np.zeros(1), hx, hy)[0], 0.0) + 1e-9
+    nx, ny = px[m], py[m]
+    t = _times(float(params.horizon), int(params.steps))
+    # Points already inside the grown box may not get deeper; all others must stay out. (At
+    # t = 0 a point's depth is min(h_x - |x|, h_y - |y|).)
+    allowed = np.minimum(hx - np.abs(nx), hy - np.abs(ny))
+    np.maximum(allowed, 0.0, out=allowed)
+    allowed += 1e-9
 
-    def ok_cmd(cmd: BaseReference) -> bool:
-        return bool(np.all(_penetration(near, cmd, t, hx, hy) <= allowed))
+    def ok_many(cmds: list[tuple[float, float, float]]) -> list[bool]:
+        """Whether each command's sweep keeps clear (all commands in one batch)."""
+        if not cmds:
+            return []
+        clear = _depths(nx, ny, cmds, t, hx, hy) <= allowed
+        return clear.reshape(len(cmds), -1).all(axis=1).tolist()
 
-    def ok(k: float) -> bool:
-        return ok_cmd(BaseReference(ref.vx * k, ref.vy * k, ref.omega * k))
+    def scaled(c: BaseReference, k: float) -> tuple[float, float, float]:
+        return (c.vx * k, c.vy * k, c.omega * k)
 
-    if ok(1.0):
+    if ok_many([scaled(ref, 1.0)])[0]:
         return ref, 1.0
     # Blocked: of the request and the request with some of its parts dropped (forward, sideways,
     # rotation), each scaled down until safe, send the one that keeps most of the request. This
     # lets the robot slide sideways or rotate to line up with a narrow mouth instead of freezing.
+    # Each part is scaled by the largest k in [0, 1] that keeps clear: k = 1 if that is clear,
+    # else by bisection (7 halvings from [0, 1]; 0 if nothing passes). The parts' bisections are
+    # independent, so each step tests all parts still searching in one batch.
+    parts = _parts(ref)
+    lo, hi = [0.0] * len(parts), [1.0] * len(parts)
+    at_one = [False] + ok_many([scaled(p, 1.0) for p in parts[1:]])   # the request: blocked
+    active = [i for i, clear in enumerate(at_one) if not clear]
+    for _ in range(7):
+        mids = [(lo[i] + hi[i]) / 2 for i in active]
+        for i, mid, clear in zip(active, mids,
+                                 ok_many([scaled(parts[i], m) for i, m in zip(active, mids)])):
+            if clear:
+                lo[i] = mid
+            else:
+                hi[i] = mid
     best, best_score = STOP_REF, 0.0
     w = ROTATION_WEIGHT
     norm = ref.vx * ref.vx + ref.vy * ref.vy + w * w * ref.omega * ref.omega
-    for part in _parts(ref):
-        def ok_part(k: float, part=part) -> bool:
-            return ok_cmd(BaseReference(part.vx * k, part.vy * k, part.omega * k))
-
-        k = 1.0 if ok_part(1.0) else _largest(ok_part)
+    for part, clear, k in zip(parts, at_one, lo):
+        k = 1.0 if clear else k
         cand = BaseReference(part.vx * k, part.vy * k, part.omega * k)
         score = (cand.vx * ref.vx + cand.vy * ref.vy + w * w * cand.omega * ref.omega) / norm
         if score > best_score + 1e-9:
@@ -155,12 +288,3 @@ def _parts(ref: BaseReference) -> list[BaseReference]:
         if not cand.is_zero and cand != ref and cand not in out:
             out.append(cand)
     return out
-
-
-def _largest(ok) -> float:
-    """The largest k in [0, 1] with ok(k), by bisection (ok(0) assumed; 0 if nothing passes)."""
-    lo, hi = 0.0, 1.0
-    for _ in range(7):
-        mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo
