@@ -78,15 +78,20 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
     phi = math.atan2(d[1], d[0])
 
     v = min(params.speed, v_max, math.sqrt(2.0 * params.decel * max(remaining, 0.0)) + 0.05)
-    # Bends ahead: each interior vertex beyond the robot limits the speed now.
-    for i in range(k + 1, len(pts) - 1):
-        ahead = s_cum[i] - s0
-        if ahead > 1.5:
-            break
-        theta = _bend(seg[i - 1], seg[i])
+    # Bends ahead: each interior vertex within 1.5 m beyond the robot limits the speed now.
+    idx = np.arange(k + 1, len(pts) - 1)
+    if idx.size:
+        ahead = s_cum[idx] - s0
+        idx, ahead = idx[ahead <= 1.5], ahead[ahead <= 1.5]
+    if idx.size:
+        u, w = seg[idx - 1], seg[idx]
+        norm = seg_len[idx - 1] * seg_len[idx]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = np.where(norm > 1e-12, np.einsum("ij,ij->i", u, w) / norm, 1.0)
+        theta = np.arccos(np.clip(cos, -1.0, 1.0))
         vc = params.corner_speed + (params.speed - params.corner_speed) * \
-            max(0.0, 1.0 - theta / params.corner_angle)
-        v = min(v, math.sqrt(vc * vc + 2.0 * params.decel * max(ahead, 0.0)))
+            np.maximum(0.0, 1.0 - theta / params.corner_angle)
+        v = min(v, float(np.min(np.sqrt(vc * vc + 2.0 * params.decel * np.maximum(ahead, 0.0)))))
     err = math.remainder(phi - a, math.tau)
     facing = phi
     if narrow:
@@ -110,11 +115,3 @@ def _at(pts: np.ndarray, s_cum: np.ndarray, s: float) -> np.ndarray:
     span = s_cum[i + 1] - s_cum[i]
     f = 0.0 if span <= 0 else (s - s_cum[i]) / span
     return pts[i] + f * (pts[i + 1] - pts[i])
-
-
-def _bend(u: np.ndarray, w: np.ndarray) -> float:
-    nu, nw = math.hypot(*u), math.hypot(*w)
-    if nu < 1e-9 or nw < 1e-9:
-        return 0.0
-    c = float(np.dot(u, w)) / (nu * nw)
-    return math.acos(max(-1.0, min(1.0, c)))

@@ -109,6 +109,10 @@ class Explore(Leaf):
         stuck = self._stuck(now, pose)
         ended = self._plan is not None and math.dist(pose[:2], self._plan.path[-1]) < \
             motion.path.goal_tolerance and self._plan.target.kind == "frontier"
+        if ended:
+            # Standing on the frontier and it is still there: whatever is unknown next to it
+            # cannot be seen from here (inside a wall's smear, say). Do not aim at it again soon.
+            self._avoid.append((now + self.p.avoid_s, self._plan.target.xy))
         if stuck and self._plan is not None:
             self._avoid.append((now + self.p.avoid_s, self._plan.target.xy))
             self._escape_until = now + self.p.escape_s
