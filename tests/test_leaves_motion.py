@@ -300,3 +300,20 @@ def test_safety_guard_memory_lasts_while_the_robot_stands_and_fades_with_motion(
               odometry=Odometry(-x, 0.0, math.pi, 20.0 + 0.1 * k), command=BaseReference(-0.5, 0, 0))
         tick(guard)
     assert b.command_safe.vx == -0.5
+
+
+def test_safety_guard_memory_stays_bounded_while_the_robot_stands():
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    b = Board()
+    guard = SafetyGuard(memory_m=1.0)
+    wall = scan_from_points(lambda a: np.where(np.abs(a) < 1.2, 0.5 / np.maximum(np.cos(a), 1e-3),
+                                               np.inf)).ranges
+    for k in range(300):                          # 30 s standing still
+        b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, wall, 0.1 * k),
+              odometry=Odometry(0.0, 0.0, 0.0, 0.1 * k), command=BaseReference(0, 0, 0))
+        tick(guard)
+    mem = guard._memory
+    assert mem._hi - mem._lo <= 300               # one scan's points, not 300 scans' worth

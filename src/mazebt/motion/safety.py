@@ -56,16 +56,24 @@ class PointMemory:
     a moment ago, so the guard also checks recent points, moved into the current robot frame by
     odometry (exact enough over a couple of seconds).
 
+    The "stamp" is whatever clock the caller ages points by: time, or (the safety guard) the
+    motion so far, so that a robot held still keeps what it saw behind it.
+
     Args:
-        seconds: how long a point is remembered [s].
+        seconds: how long a point is remembered, in the stamp's units.
         stride: keep every stride-th point of a scan (the walls are sampled densely anyway).
         radius: only points this close to the robot are kept [m].
+        min_step: a scan less than this (stamp units) after the last one kept adds no points,
+            so memory stays bounded while the clock stands still.
     """
 
-    def __init__(self, seconds: float = 2.0, stride: int = 4, radius: float = 1.2):
+    def __init__(self, seconds: float = 2.0, stride: int = 4, radius: float = 1.2,
+                 min_step: float = 0.0):
         self.seconds = seconds
         self.stride = stride
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
+        self.min_step = min_step
+        self._last_kept = -math.inf
         # Remembered points (odometry frame) of the kept scans, oldest first, with each point's
         # scan stamp, in buffers: rows lo..hi hold them; a new scan goes at hi and old scans
         # leave at lo, so nothing is concatenated per tick.
@@ -116,6 +124,10 @@ class PointMemory:
         qx, qy = pts[:, 0], pts[:, 1]
         keep = qx * qx + qy * qy < self.radius * self.radius
         qx, qy = qx[keep], qy[keep]
+        if stamp - self._last_kept < self.min_step:
+            qx, qy = qx[:0], qy[:0]      # nothing new to remember: the view has not moved
+        else:
+            self._last_kept = stamp
         m = len(qx)
         self._forget(stamp)
         self._room(m)

@@ -352,7 +352,7 @@ class SafetyGuard(Leaf):
         super().__init__(name, remap, **params)
         # The memory's clock is the motion so far, not time: odometry drift grows with motion,
         # and a robot held still (by this guard) must not forget the wall behind it.
-        self._memory = PointMemory(self.p.memory_m)
+        self._memory = PointMemory(self.p.memory_m, min_step=0.01)
         self._motion = 0.0
         self._last_odom = None
 
