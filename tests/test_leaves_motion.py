@@ -169,13 +169,30 @@ def test_choose_opening_follows_preference():
     assert tick(ChooseOpening(preference=["right", "left"])) == Status.FAILURE
 
 
+def _without_blind_rule(b) -> None:
+    """Let the guard pass translations toward the blind cone, so the memory alone must stop them."""
+    import dataclasses
+
+    cfg = b.motion_config
+    b.put(motion_config=dataclasses.replace(
+        cfg, safety=dataclasses.replace(cfg.safety, blind_bearing=math.pi)))
+
+
+def test_safety_guard_refuses_to_back_into_the_blind_cone():
+    b = Board()
+    b.put(scan=scan_corridor(2.0), command=BaseReference(-0.4, 0.0, 0.3))
+    tick(SafetyGuard())
+    assert (b.command_safe.vx, b.command_safe.vy) == (0.0, 0.0) and b.command_safe.omega > 0
+
+
 def test_safety_guard_remembers_a_wall_in_the_blind_cone_behind():
-    """A wall seen, then left behind the laser's 4 rad field, still stops a rotation into it."""
+    """A wall seen, then left behind the laser's 4 rad field, still stops backing into it."""
     import numpy as np
 
     from leafkit import scan_from_points
 
     b = Board()
+    _without_blind_rule(b)
     guard = SafetyGuard()
     # Facing the wall: it stands 0.14 m behind where the robot's rear will be after turning round.
     wall = scan_from_points(lambda a: np.where(np.abs(a) < 1.2, 0.24 / np.maximum(np.cos(a), 1e-3),
@@ -283,6 +300,7 @@ def test_safety_guard_memory_lasts_while_the_robot_stands_and_fades_with_motion(
     from leafkit import scan_from_points
 
     b = Board()
+    _without_blind_rule(b)
     guard = SafetyGuard(memory_m=1.0)
     wall = scan_from_points(lambda a: np.where(np.abs(a) < 1.2, 0.24 / np.maximum(np.cos(a), 1e-3),
                                                np.inf))
@@ -317,3 +335,22 @@ def test_safety_guard_memory_stays_bounded_while_the_robot_stands():
         tick(guard)
     mem = guard._memory
     assert mem._hi - mem._lo <= 300               # one scan's points, not 300 scans' worth
+
+
+def test_head_for_way_out_commits_to_driving_through_the_mouth():
+    import dataclasses
+
+    from mazebt.bt.leaves.motion import HeadForWayOut
+    from mazebt.vision.perception import WayOut
+
+    b = Board()
+    leaf = HeadForWayOut(speed=0.4, commit_distance=0.6, commit_m=1.0)
+    b.put(perception=dataclasses.replace(perception(), way_out=WayOut(0.1, 0.5, 0.8)),
+          odometry=Odometry(0.0, 0.0, 0.0, 0.0))
+    assert tick(leaf) == Status.RUNNING
+    # In the mouth the gap is no longer framed: the skill drives on along the committed line.
+    b.put(perception=perception(), odometry=Odometry(0.5, 0.05, 0.1, 1.0))
+    assert tick(leaf) == Status.RUNNING and b.command.vx > 0.3
+    assert abs(b.command.omega) < 0.05
+    b.put(odometry=Odometry(1.1, 0.1, 0.1, 2.0))          # driven commit_m: done, gap gone
+    assert tick(leaf) == Status.FAILURE

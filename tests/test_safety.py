@@ -168,3 +168,14 @@ def test_safe_reference_equals_the_plain_bisection_of_every_variant(seed):
             pytest.approx((want.vx, want.vy, want.omega, k_want), abs=1e-12)
         blocked += k < 1.0
     assert blocked >= 2   # the scene blocks most requests: the bisections are exercised
+
+
+def test_no_translation_toward_the_blind_cone_behind_the_laser():
+    from mazebt.motion.safety import drop_blind_translation
+    from mazebt.robot.messages import BaseReference
+
+    back = drop_blind_translation(BaseReference(-0.3, 0.05, 0.4), 1.85)
+    assert (back.vx, back.vy, back.omega) == (0.0, 0.0, 0.4)     # turning is kept
+    side = BaseReference(-0.05, 0.3, 0.0)                         # ~100 deg: seen, kept
+    assert drop_blind_translation(side, 1.85) == side
+    assert drop_blind_translation(BaseReference(0.0, 0.0, 1.0), 1.85) == BaseReference(0, 0, 1.0)

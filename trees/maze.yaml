@@ -28,7 +28,9 @@ subtrees:
             name: Outside
           - leaf: leave_exit
             name: DriveOut
-      - sequence: {name: GoForTheWayOut, memory: false}
+      # With memory: once the gap is seen the skill runs on (through the mouth, where the gap is
+      # no longer framed) until it succeeds or fails itself.
+      - sequence: {name: GoForTheWayOut, memory: true}
         children:
           - leaf: way_out_seen
             name: WayOutSeen

@@ -43,6 +43,7 @@ class SafetyParams:
     margin: float
     horizon: float
     steps: float
+    blind_bearing: float
 
 
 @dataclass(frozen=True)

@@ -38,3 +38,5 @@ safety:
   horizon: 0.45           # look-ahead of the predicted sweep [s]: 0.225 m at 0.5 m/s, more than the
                           # 0.125 m braking distance at 1 m/s^2 plus one tick of latency
   steps: 6                # poses checked along the sweep
+  blind_bearing: 1.85     # never translate toward a bearing beyond this [rad]: the laser sees
+                          # +-2.0, and what lies behind may never have been seen at all

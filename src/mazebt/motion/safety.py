@@ -157,6 +157,17 @@ class PointMemory:
         return out
 
 
+def drop_blind_translation(ref: BaseReference, blind_bearing: float) -> BaseReference:
+    """The reference without its translation when that points more than ``blind_bearing`` off
+    the laser's axis: behind the field of view may lie a wall never seen (the memory holds only
+    what was seen), so the base never backs into it. Rotation is kept."""
+    if ref.vx == 0.0 and ref.vy == 0.0:
+        return ref
+    if abs(math.atan2(ref.vy, ref.vx)) <= blind_bearing:
+        return ref
+    return BaseReference(0.0, 0.0, ref.omega)
+
+
 def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float) -> np.ndarray:
     """How deep each point sits inside the box at each horizon time, ``(len(t), N)`` (<=0: out)."""
     return _depth(np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1]), ref, t,

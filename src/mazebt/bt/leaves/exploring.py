@@ -174,10 +174,10 @@ class Explore(Leaf):
 
     def _escape(self, perception) -> BaseReference | None:
         """A slow move the safety guard lets through whole, to get the body out of a spot where
-        it cannot follow the path: of slow translations in 16 directions, each with and without
-        a turn either way, checked against the points the guard checked last tick, the one most
-        along the push away from the near returns (their inverse-square weighted mean
-        direction). None when nothing is near or no move is clear."""
+        it cannot follow the path: of slow translations in 15 directions the laser sees, each
+        with and without a turn either way, checked against the points the guard checked last
+        tick, the one most along the push away from the near returns (their inverse-square
+        weighted mean direction). None when nothing is near or no move is clear."""
         pts = self.get("guard_points")
         if pts is None and perception is not None:
             pts = perception.points
@@ -193,7 +193,8 @@ class Explore(Leaf):
         push = push / n if n > 1e-9 else np.zeros(2)
         best, best_score = None, -math.inf
         v = self.p.escape_speed
-        for ang in np.linspace(-math.pi, math.pi, 16, endpoint=False):
+        limit = motion.safety.blind_bearing
+        for ang in np.linspace(-limit, limit, 15):
             ux, uy = math.cos(ang), math.sin(ang)
             for om in (0.0, 0.4, -0.4):
                 cand = BaseReference(v * ux, v * uy, om)

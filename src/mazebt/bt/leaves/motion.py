@@ -16,7 +16,8 @@ from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.corridor import follow_corridor, front_distance
-from mazebt.motion.safety import PointMemory, safe_reference, scan_points
+from mazebt.motion.safety import (PointMemory, drop_blind_translation, safe_reference,
+                                  scan_points)
 from mazebt.motion.turn import TurnTracker, turn_path
 from mazebt.robot.messages import STOP, BaseReference
 from mazebt.vision.perception import JunctionKind, Opening
@@ -307,22 +308,50 @@ class LeaveExit(_MotionSkill):
 class HeadForWayOut(_MotionSkill):
     """Drive toward the gap the laser sees out of the maze through, facing it.
 
-    RUNNING while the gap is seen (the run ends in the exit); FAILURE when it is lost.
+    RUNNING while the gap is seen (the run ends in the exit). Once the mouth is nearer than
+    ``commit_distance`` the skill commits: it keeps driving straight through along the line it
+    was on for ``commit_m`` of odometry, even when the gap is no longer framed (in the mouth the
+    laser sees no frame), so the robot leaves the maze straight instead of turning off outside.
+    FAILURE when the gap is lost before that.
     """
 
     TYPE = "head_for_way_out"
-    PARAMS = (Param("speed", float, 0.45, "speed toward the gap [m/s]", minimum=0.0),)
+    PARAMS = (Param("speed", float, 0.45, "speed toward the gap [m/s]", minimum=0.0),
+              Param("commit_distance", float, 0.6, "mouth nearer than this: drive on straight "
+                    "through [m]", minimum=0.0),
+              Param("commit_m", float, 1.5, "how far to drive on straight through [m]",
+                    minimum=0.0))
+
+    def initialise(self) -> None:
+        self._commit: tuple[float, float, float] | None = None   # odometry x, y, heading
 
     def update(self) -> Status:
-        perception, robot = self.get("perception"), self.robot
-        if perception is None or robot is None or perception.way_out is None:
+        perception, robot, odom = self.get("perception"), self.robot, self.get("odometry")
+        if robot is None:
+            self.set("command", STOP)
+            return Status.FAILURE
+        k = robot.gains.get("k_z", 1.0)
+        w = None if perception is None else perception.way_out
+        if w is not None and w.distance_m < self.p.commit_distance and odom is not None and \
+                self._commit is None:
+            self._commit = (odom.x, odom.y, odom.a + w.bearing_rad)
+        if self._commit is not None and odom is not None:
+            x0, y0, heading = self._commit
+            if math.hypot(odom.x - x0, odom.y - y0) >= self.p.commit_m:
+                self._commit = None
+            else:
+                err = wrap_angle(heading - odom.a)
+                omega = max(-robot.limits.omega_max, min(robot.limits.omega_max, k * err))
+                v = self.p.speed
+                self.set("command", BaseReference(v * math.cos(err), v * math.sin(err), omega))
+                self.feedback_message = "through the gap"
+                return Status.RUNNING
+        if w is None:
             self.set("command", STOP)
             self.feedback_message = "no way out in sight"
             return Status.FAILURE
-        w = perception.way_out
         # Translate straight at the mouth (holonomic), turn to face it, slower while far off.
         v = self.p.speed * max(0.3, math.cos(w.bearing_rad))
-        k = robot.gains.get("k_z", 1.0)
         omega = max(-robot.limits.omega_max, min(robot.limits.omega_max, k * w.bearing_rad))
         self.set("command", BaseReference(v * math.cos(w.bearing_rad), v * math.sin(w.bearing_rad),
                                           omega))
@@ -372,6 +401,7 @@ class SafetyGuard(Leaf):
             self._last_odom = odom
             points = self._memory.update(self._motion, points, (odom.x, odom.y, odom.a),
                                          (scan.angle_min, scan.angle_max))
+        cmd = drop_blind_translation(cmd, motion.safety.blind_bearing)
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
         self.set("command_safe", safe)
         self.set("guard_points", points)
