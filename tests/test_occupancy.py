@@ -87,7 +87,7 @@ SRC = Path(__file__).parents[1] / "src/mazebt/world_model/occupancy.yaml"
 @pytest.mark.parametrize("old, new, expect", [
     ("beam_stride: 2", "beam_strid: 2", "did you mean 'beam_stride'"),
     ("l_free: -0.4", "l_free: 0.4", "l_free"),
-    ("free_below: -0.3", "free_below: 0.7", "l_min < free_below < occupied_above"),
+    ("free_below: -0.3", "free_below: 1.2", "l_min < free_below < occupied_above"),
     ("cell_m: 0.05", "cell_m: fine", "cell_m"),
 ])
 def test_bad_config_is_a_user_error_naming_the_key(tmp_path: Path, old, new, expect):

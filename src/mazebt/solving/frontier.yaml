@@ -1,7 +1,7 @@
 # Defaults of the frontier solver (mazebt.solving.frontier), which plans on the occupancy grid.
 # A tree's `explore` leaf may override door_cost_m.
 
-clearance_min_m: 0.16     # cells nearer a wall than this are not driven through: half the body's
+clearance_min_m: 0.13     # cells nearer a wall than this are not driven through: half the body's
                           # short side (0.1 m, driving sideways) plus a margin for map smear [m]
 clearance_pref_m: 0.40    # paths keep at least this far from walls where there is room [m]
 narrow_cost: 2.0          # a step at clearance_min costs (1 + narrow_cost) times its length

@@ -10,5 +10,5 @@ l_hit: 0.9              # log-odds added to the cell a beam ends in
 l_free: -0.4            # log-odds added to each cell a beam passes through
 l_min: -2.0             # clamps: a cell seen free many times still turns occupied in ~3 scans
 l_max: 3.5
-occupied_above: 0.6     # log-odds above this: occupied (p > 0.65)
+occupied_above: 1.0     # log-odds above this: occupied (p > 0.73; one stray hit is not a wall)
 free_below: -0.3        # log-odds below this: free (p < 0.43); in between: unknown

@@ -10,7 +10,8 @@ transposed), with O the occupied and F the free cells:
 - a *face* cell (r, c) is occupied with the ``k = side_wall_min_m / h`` cells west of it (one
   cell of wall smear skipped) free: ``O[r, c] and F[r, c-k-1 .. c-2]``;
 - a pocket is a run of face cells down a column whose length is the end-wall size, bounded above
-  and below by side walls: rows whose cells ``c-k .. c-1`` are mostly occupied.
+  and below by side walls: rows whose cells ``c-k .. c-1`` are mostly not free (occupied, or
+  unknown where the laser saw the wall only at a grazing angle).
 
 A straight wall seen sideways gives a run that is too long or has no side walls; an L bend or a T
 leaves a free row beside the run. The stand point is ``stand_m`` in front of the end wall,
@@ -55,7 +56,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
         cell_m: cell side [m].
         end_wall_min_m, end_wall_max_m, side_wall_min_m, tolerance_m: the door rule's sizes.
         stand_m: distance from the end wall to the stand point [m].
-        side_fraction: share of a side wall's cells that must be occupied.
+        side_fraction: share of a side wall's cells that must not be free.
 
     Returns:
         The pockets found.
@@ -90,7 +91,9 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
         return
     fi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(f, axis=1, dtype=np.int32)],
                         axis=1)
-    oi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(o, axis=1, dtype=np.int32)],
+    # Side walls: cells not seen free (a side wall seen only at a grazing angle is often
+    # unknown in places; a free row beside the run is an opening, not a wall).
+    oi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(~f, axis=1, dtype=np.int32)],
                         axis=1)
     c = np.arange(k + 2, cols)
     # F[r, c-k-1 .. c-2] all free  <=>  fi[:, c-1] - fi[:, c-k-1] == k
