@@ -69,11 +69,14 @@ def main() -> int:
                                                     "maze_simple", "maze_dynamic"])
     ap.add_argument("--repeat", type=int, default=1, help="runs per world (median figures)")
     ap.add_argument("--json", help="also write the rows to this file")
+    ap.add_argument("--maze-trees", nargs="*", default=["maze"],
+                    help="trees run on the maze worlds (default: the default tree)")
     args = ap.parse_args()
     rows = []
     load0 = os.getloadavg()[0]
-    for w in args.worlds:
-        tree = "corridor" if w.startswith("corridor") else "maze"
+    pairs = [(w, t) for w in args.worlds
+             for t in (["corridor"] if w.startswith("corridor") else args.maze_trees)]
+    for w, tree in pairs:
         runs = [measure(w, tree, 0) for _ in range(max(1, args.repeat))]
         row = {k: (type(v)(round(float(np.median([r[k] for r in runs])), 3))
                    if isinstance(v, (int, float)) and not isinstance(v, bool) else v)

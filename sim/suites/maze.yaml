@@ -1,6 +1,7 @@
-# Maze solving (issue 5): the 2015 maze over 20 seeds, the hand-made mazes, and 100 generated
-# mazes (loops, one door, open spaces) with laser noise and odometry drift on; the three solvers.
-# About an hour on 2 cores: sim/suites/maze_quick.yaml is the short version.
+# Maze solving (issue 5): the hand-made mazes and 100 generated mazes (loops, one door, open
+# spaces) with laser noise and odometry drift on; the default tree against the two baselines.
+# The 2015 maze over 20 seeds is sim/suites/maze_2015.yaml. About 45 minutes on 2 cores:
+# sim/suites/maze_quick.yaml is the short version.
 name: maze
 trees: [maze, wall_follower, tremaux]
 seeds: 1
