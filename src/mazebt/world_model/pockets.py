@@ -8,7 +8,7 @@ all four world directions. For the east-facing case (the others are the grid fli
 transposed), with O the occupied and F the free cells:
 
 - a *face* cell (r, c) is occupied with the ``k = side_wall_min_m / h`` cells west of it (one
-  cell of wall smear skipped) free: ``O[r, c] and F[r, c-k-1 .. c-2]``;
+  cell of wall smear skipped) clear: none occupied and at least 70 % seen free;
 - a pocket is a run of face cells down a column whose length is the end-wall size, bounded above
   and below by side walls: rows whose cells ``c-k .. c-1`` are mostly not free (occupied, or
   unknown where the laser saw the wall only at a grazing angle).
@@ -84,7 +84,8 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     return out
 
 
-def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float):
+def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float,
+          interior_free: float = 0.7):
     """East-facing pockets in one view: (row, col, first row, last row) of each end wall."""
     rows, cols = o.shape
     if cols < k + 3 or rows < 3:
@@ -96,9 +97,14 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     oi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(~f, axis=1, dtype=np.int32)],
                         axis=1)
     c = np.arange(k + 2, cols)
-    # F[r, c-k-1 .. c-2] all free  <=>  fi[:, c-1] - fi[:, c-k-1] == k
+    # The interior F[r, c-k-1 .. c-2]: no occupied cell and at least interior_free of it seen
+    # free (a few unknown cells between beams must not break the end wall's run).
+    ocum = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(o, axis=1, dtype=np.int32)],
+                          axis=1)
+    free_n = fi[:, c - 1] - fi[:, c - k - 1]
+    occ_n = ocum[:, c - 1] - ocum[:, c - k - 1]
     face = np.zeros_like(o)
-    face[:, c] = o[:, c] & ((fi[:, c - 1] - fi[:, c - k - 1]) == k)
+    face[:, c] = o[:, c] & (occ_n == 0) & (free_n >= interior_free * k)
     # Side-wall share of cells c-k .. c-1 per row, for every column.
     side = np.zeros((rows, cols), dtype=np.float32)
     side[:, c] = (oi[:, c] - oi[:, c - k]) / k
