@@ -10,6 +10,9 @@ tree:
     - subtree: corridor_task
     - leaf: safety_guard
       name: Safety
+      # Points also age with time (2 s standing still): in a 0.5 m mouth, remembered points a
+      # little off by odometry otherwise hold the body for good (gen_corridor_9).
+      params: {memory_m: 1.0, memory_s: 2.0}
 subtrees:
   corridor_task:
     selector: {name: CorridorChallenge, memory: false}

@@ -375,7 +375,10 @@ class SafetyGuard(Leaf):
     WRITES = (keys.COMMAND_SAFE, keys.GUARD_POINTS)
     PARAMS = (Param("memory_m", float, 1.0, "how much motion points seen before are kept for, "
                     "so the blind cone behind the laser is covered: metres driven plus "
-                    f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),)
+                    f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),
+              Param("memory_s", float, None, "if set, points also age with time: standing still "
+                    "they are forgotten after this many seconds (a point's age is metres of "
+                    "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0))
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
         super().__init__(name, remap, **params)
@@ -399,7 +402,10 @@ class SafetyGuard(Leaf):
                 self._motion += math.hypot(odom.x - last.x, odom.y - last.y) + \
                     TURN_M_PER_RAD * abs(wrap_angle(odom.a - last.a))
             self._last_odom = odom
-            points = self._memory.update(self._motion, points, (odom.x, odom.y, odom.a),
+            clock = self._motion
+            if self.p.memory_s:
+                clock += scan.stamp * self.p.memory_m / self.p.memory_s
+            points = self._memory.update(clock, points, (odom.x, odom.y, odom.a),
                                          (scan.angle_min, scan.angle_max))
         cmd = drop_blind_translation(cmd, motion.safety.blind_bearing)
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
