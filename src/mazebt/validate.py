@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from typing import Any, Iterable
 
+from mazebt import yamlsource
 from mazebt.errors import Problem, UserError, closest
 from mazebt.yamlsource import KeyPath, Source
 
@@ -125,3 +126,31 @@ def describe(value: Any) -> str:
     if isinstance(value, dict):
         return "a mapping"
     return type(value).__name__
+
+
+def flat_numbers(path, numbers: Iterable[str], integers: Iterable[str] = (),
+                 minimum: float | None = None) -> tuple[dict, "Checker"]:
+    """Read a YAML file that is one mapping of number keys (and whole-number keys, at least 1).
+
+    Args:
+        path: the file.
+        numbers: keys holding real numbers (at least ``minimum`` when given).
+        integers: keys holding whole numbers >= 1.
+        minimum: lower bound for the real numbers, or None.
+
+    Returns:
+        ``(values, checker)``: the values by key, and the checker for the caller's own
+        cross-key checks (call ``checker.raise_if_any()`` after them).
+
+    Raises:
+        UserError: a key missing, unknown (with the closest known name) or of the wrong type.
+    """
+    numbers, integers = list(numbers), list(integers)
+    data, source = yamlsource.load(path)
+    c = Checker(source)
+    top = c.mapping((), data, numbers + integers)
+    c.raise_if_any()
+    values = {k: c.number((k,), top[k], minimum=minimum) for k in numbers}
+    values.update({k: c.integer((k,), top[k], minimum=1) for k in integers})
+    c.raise_if_any()
+    return values, c

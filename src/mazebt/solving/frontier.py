@@ -34,8 +34,7 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from mazebt import yamlsource
-from mazebt.validate import Checker
+from mazebt.validate import flat_numbers
 from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 DEFAULT_PATH = Path(str(resources.files("mazebt.solving") / "frontier.yaml"))
@@ -78,15 +77,8 @@ def _default() -> FrontierConfig:
 
 
 def _load(path: Path) -> FrontierConfig:
-    data, source = yamlsource.load(path)
-    c = Checker(source)
-    top = c.mapping((), data, list(_NUMBERS) + ["min_frontier_cells", "max_hole_cells",
-                                                "coarsen"])
-    c.raise_if_any()
-    values = {k: c.number((k,), top[k], minimum=0.0) for k in _NUMBERS}
-    for key in ("min_frontier_cells", "max_hole_cells", "coarsen"):
-        values[key] = c.integer((key,), top[key], minimum=1)
-    c.raise_if_any()
+    values, c = flat_numbers(path, _NUMBERS, ("min_frontier_cells", "max_hole_cells", "coarsen"),
+                             minimum=0.0)
     if values["clearance_pref_m"] <= values["clearance_min_m"]:
         c.fail(("clearance_pref_m",), "must be larger than clearance_min_m")
     if values["path_step_m"] <= 0:

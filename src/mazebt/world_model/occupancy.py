@@ -26,9 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mazebt import yamlsource
 from mazebt.robot.messages import LaserScan
-from mazebt.validate import Checker
+from mazebt.validate import flat_numbers
 
 DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "occupancy.yaml"))
 
@@ -71,13 +70,7 @@ def _default() -> OccupancyConfig:
 
 
 def _load(path: Path) -> OccupancyConfig:
-    data, source = yamlsource.load(path)
-    c = Checker(source)
-    top = c.mapping((), data, list(_NUMBERS) + ["beam_stride"])
-    c.raise_if_any()
-    values = {k: c.number((k,), top[k]) for k in _NUMBERS}
-    values["beam_stride"] = c.integer(("beam_stride",), top["beam_stride"], minimum=1)
-    c.raise_if_any()
+    values, c = flat_numbers(path, _NUMBERS, ("beam_stride",))
     for key in ("cell_m", "extent_m", "free_range_m", "l_hit"):
         if values[key] <= 0:
             c.fail((key,), f"must be positive, got {values[key]}")
