@@ -17,7 +17,8 @@ tree:
       name: Safety
       # Turning on the spot to face a path behind sweeps the rear corners through the blind
       # cone: remember what was seen there for longer than the default.
-      params: {memory_m: 2.0}
+      # And a turn may only swing the footprint through space the laser has covered.
+      params: {memory_m: 2.0, covered_turns: true}
 subtrees:
   maze_task:
     selector: {name: SolveMaze, memory: false}

@@ -311,3 +311,76 @@ def _parts(ref: BaseReference) -> list[BaseReference]:
         if not cand.is_zero and cand != ref and cand not in out:
             out.append(cand)
     return out
+
+
+class SeenSpace:
+    """Which cells near the robot the laser (or the body itself) has ever covered, in the
+    odometry frame: the guard lets a turn swing the footprint only through covered space.
+
+    A turn on the spot swings a rear corner through the blind cone behind the laser, into
+    space that this very turn cannot see. Remembered wall points cover what was seen from
+    elsewhere; a wall never seen at all is covered by nothing, and two runs turned into one.
+    Here a cell counts as covered once a beam passed through or ended in it within ``radius``
+    of the robot, or the footprint stood on it; a turn whose swept corners reach an uncovered
+    cell is refused.
+
+    Args:
+        cell: cell side [m].
+        extent: side of the square kept, centred on the first pose [m].
+        radius: beams are sampled out to this distance [m] (only what a turn can reach).
+    """
+
+    def __init__(self, cell: float = 0.05, extent: float = 40.0, radius: float = 0.6):
+        self.cell, self.radius = cell, radius
+        self.n = int(extent / cell)
+        self._seen = np.zeros((self.n, self.n), dtype=bool)
+        self._origin: tuple[float, float] | None = None
+        self._steps = np.arange(0.0, radius, cell / 2)
+
+    def _index(self, x: np.ndarray, y: np.ndarray):
+        ix = np.floor((x - self._origin[0]) / self.cell).astype(np.intp)
+        iy = np.floor((y - self._origin[1]) / self.cell).astype(np.intp)
+        ok = (ix >= 0) & (ix < self.n) & (iy >= 0) & (iy < self.n)
+        return ix, iy, ok
+
+    def update(self, pose, ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray,
+               footprint) -> None:
+        """Cover the cells the beams of this scan crossed near the robot, and the footprint."""
+        x, y, a = pose
+        if self._origin is None:
+            h = self.n * self.cell / 2
+            self._origin = (x - h, y - h)
+        reach = np.where(valid, np.minimum(ranges, self.radius), self.radius)
+        s = self._steps
+        keep = s[None, :] <= reach[::2, None]
+        ang = np.asarray(angles)[::2] + a
+        px = x + np.cos(ang)[:, None] * s[None, :]
+        py = y + np.sin(ang)[:, None] * s[None, :]
+        ix, iy, ok = self._index(px[keep], py[keep])
+        self._seen[iy[ok], ix[ok]] = True
+        # The body's own rectangle is free space.
+        hx, hy = footprint.length / 2, footprint.width / 2
+        gx, gy = np.meshgrid(np.arange(-hx, hx + 1e-9, self.cell / 2),
+                             np.arange(-hy, hy + 1e-9, self.cell / 2))
+        c, s_ = math.cos(a), math.sin(a)
+        ix, iy, ok = self._index(x + c * gx.ravel() - s_ * gy.ravel(),
+                                 y + s_ * gx.ravel() + c * gy.ravel())
+        self._seen[iy[ok], ix[ok]] = True
+
+    def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6) -> bool:
+        """Whether turning on the spot at ``omega`` for ``horizon`` keeps the footprint's
+        outline (corners and edge points) in covered cells."""
+        if self._origin is None or omega == 0.0:
+            return True
+        x, y, a = pose
+        hx, hy = footprint.length / 2, footprint.width / 2
+        edge = np.linspace(-1.0, 1.0, 5)
+        ox = np.concatenate([np.full(5, hx), np.full(5, -hx), edge * hx, edge * hx])
+        oy = np.concatenate([edge * hy, edge * hy, np.full(5, hy), np.full(5, -hy)])
+        th = a + omega * np.linspace(horizon / steps, horizon, steps)[:, None]
+        px = x + np.cos(th) * ox - np.sin(th) * oy
+        py = y + np.sin(th) * ox + np.cos(th) * oy
+        ix, iy, ok = self._index(px.ravel(), py.ravel())
+        if not ok.all():
+            return False
+        return bool(self._seen[iy, ix].all())

@@ -16,8 +16,8 @@ from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.corridor import follow_corridor, front_distance
-from mazebt.motion.safety import (PointMemory, drop_blind_translation, safe_reference,
-                                  scan_points)
+from mazebt.motion.safety import (PointMemory, SeenSpace, drop_blind_translation,
+                                  safe_reference, scan_points)
 from mazebt.motion.turn import TurnTracker, turn_path
 from mazebt.robot.messages import STOP, BaseReference
 from mazebt.vision.perception import JunctionKind, Opening
@@ -376,6 +376,8 @@ class SafetyGuard(Leaf):
     PARAMS = (Param("memory_m", float, 1.0, "how much motion points seen before are kept for, "
                     "so the blind cone behind the laser is covered: metres driven plus "
                     f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),
+              Param("covered_turns", bool, False, "refuse turns that swing the footprint "
+                    "through space the laser has never covered (the blind cone behind it)"),
               Param("memory_s", float, None, "if set, points also age with time: standing still "
                     "they are forgotten after this many seconds (a point's age is metres of "
                     "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0))
@@ -385,6 +387,7 @@ class SafetyGuard(Leaf):
         # The memory's clock is the motion so far, not time: odometry drift grows with motion,
         # and a robot held still (by this guard) must not forget the wall behind it.
         self._memory = PointMemory(self.p.memory_m, min_step=0.01)
+        self._seen = SeenSpace() if self.p.covered_turns else None
         self._motion = 0.0
         self._last_odom = None
 
@@ -408,6 +411,12 @@ class SafetyGuard(Leaf):
             points = self._memory.update(clock, points, (odom.x, odom.y, odom.a),
                                          (scan.angle_min, scan.angle_max))
         cmd = drop_blind_translation(cmd, motion.safety.blind_bearing)
+        if self._seen is not None and odom is not None:
+            pose = (odom.x, odom.y, odom.a)
+            self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint)
+            if cmd.omega != 0.0 and not self._seen.turn_covered(
+                    pose, cmd.omega, motion.safety.horizon, robot.footprint):
+                cmd = BaseReference(cmd.vx, cmd.vy, 0.0)
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
         self.set("command_safe", safe)
         self.set("guard_points", points)
