@@ -354,3 +354,13 @@ def test_head_for_way_out_commits_to_driving_through_the_mouth():
     assert abs(b.command.omega) < 0.05
     b.put(odometry=Odometry(1.1, 0.1, 0.1, 2.0))          # driven commit_m: done, gap gone
     assert tick(leaf) == Status.FAILURE
+
+
+def test_safety_guard_with_covered_turns_keeps_the_drive_and_drops_an_uncovered_turn():
+    b = Board()
+    b.put(scan=scan_corridor(2.0), command=BaseReference(0.3, 0.0, 1.0))
+    tick(SafetyGuard(covered_turns=True))
+    assert b.command_safe.omega == 0.0 and b.command_safe.vx > 0.2
+    b.put(command=BaseReference(0.3, 0.0, 1.0))
+    tick(SafetyGuard(name="plain"))
+    assert b.command_safe.omega == 1.0

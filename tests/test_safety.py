@@ -179,3 +179,49 @@ def test_no_translation_toward_the_blind_cone_behind_the_laser():
     side = BaseReference(-0.05, 0.3, 0.0)                         # ~100 deg: seen, kept
     assert drop_blind_translation(side, 1.85) == side
     assert drop_blind_translation(BaseReference(0.0, 0.0, 1.0), 1.85) == BaseReference(0, 0, 1.0)
+
+
+def _scan_all(r: float):
+    import numpy as np
+    from mazebt.robot.messages import LaserScan
+    return LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, np.full(1000, r), 0.0)
+
+
+def test_seen_space_refuses_a_turn_through_the_never_seen_blind_cone():
+    from mazebt.motion.safety import SeenSpace
+    from mazebt.robot.config import load_robot_config
+
+    fp = load_robot_config().footprint
+    seen = SeenSpace()
+    scan = _scan_all(5.0)
+    seen.update((0.0, 0.0, 0.0), scan.ranges, scan.angles, scan.valid, fp)
+    # Facing east, the laser has covered its +-2 rad fan; behind the rear corners nothing.
+    assert not seen.turn_covered((0.0, 0.0, 0.0), 1.2, 0.45, fp)
+    assert not seen.turn_covered((0.0, 0.0, 0.0), -1.2, 0.45, fp)
+
+
+def test_seen_space_allows_the_turn_once_the_space_behind_was_covered():
+    from mazebt.motion.safety import SeenSpace
+    from mazebt.robot.config import load_robot_config
+
+    fp = load_robot_config().footprint
+    seen = SeenSpace()
+    scan = _scan_all(5.0)
+    # Seen facing west first (the space behind the east-facing pose), then facing east.
+    seen.update((0.0, 0.0, math.pi), scan.ranges, scan.angles, scan.valid, fp)
+    seen.update((0.0, 0.0, 0.0), scan.ranges, scan.angles, scan.valid, fp)
+    assert seen.turn_covered((0.0, 0.0, 0.0), 1.2, 0.45, fp)
+
+
+def test_seen_space_counts_where_the_body_stood():
+    from mazebt.motion.safety import SeenSpace
+    from mazebt.robot.config import load_robot_config
+
+    fp = load_robot_config().footprint
+    seen = SeenSpace()
+    scan = _scan_all(5.0)
+    seen.update((0.0, 0.0, 0.0), scan.ranges, scan.angles, scan.valid, fp)
+    # Driven 0.3 m on, facing east: the old footprint covers most of what the rear corners
+    # sweep in a small turn.
+    seen.update((0.3, 0.0, 0.0), scan.ranges, scan.angles, scan.valid, fp)
+    assert seen.turn_covered((0.3, 0.0, 0.0), 0.4, 0.45, fp)
