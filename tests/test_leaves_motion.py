@@ -356,11 +356,19 @@ def test_head_for_way_out_commits_to_driving_through_the_mouth():
     assert tick(leaf) == Status.FAILURE
 
 
-def test_safety_guard_with_covered_turns_keeps_the_drive_and_drops_an_uncovered_turn():
+def test_safety_guard_with_covered_turns_drops_an_uncovered_turn_and_backing():
+    # At the start nothing behind the laser was ever covered: a turn on the spot swings the
+    # rear corners there, backing moves the rear edge there; driving on forward is fine.
     b = Board()
-    b.put(scan=scan_corridor(2.0), command=BaseReference(0.3, 0.0, 1.0))
+    b.put(scan=scan_corridor(2.0), command=BaseReference(0.0, 0.0, 1.0))
     tick(SafetyGuard(covered_turns=True))
-    assert b.command_safe.omega == 0.0 and b.command_safe.vx > 0.2
-    b.put(command=BaseReference(0.3, 0.0, 1.0))
+    assert b.command_safe.omega == 0.0
+    b.put(command=BaseReference(-0.05, 0.3, 0.0))   # 99 deg: seen, but it backs a little
+    tick(SafetyGuard(name="covered2", covered_turns=True))
+    assert b.command_safe.vx == 0.0 and b.command_safe.vy > 0.2
+    b.put(command=BaseReference(0.3, 0.0, 0.0))
+    tick(SafetyGuard(name="covered3", covered_turns=True))
+    assert b.command_safe.vx == 0.3
+    b.put(command=BaseReference(0.0, 0.0, 1.0))
     tick(SafetyGuard(name="plain"))
     assert b.command_safe.omega == 1.0

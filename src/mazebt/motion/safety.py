@@ -358,8 +358,9 @@ class SeenSpace:
         py = y + np.sin(ang)[:, None] * s[None, :]
         ix, iy, ok = self._index(px[keep], py[keep])
         self._seen[iy[ok], ix[ok]] = True
-        # The body's own rectangle is free space.
-        hx, hy = footprint.length / 2, footprint.width / 2
+        # The body's own rectangle is free space; only cells wholly inside it count (a cell
+        # the edge passes through may hold a wall just behind the body).
+        hx, hy = footprint.length / 2 - self.cell, footprint.width / 2 - self.cell
         gx, gy = np.meshgrid(np.arange(-hx, hx + 1e-9, self.cell / 2),
                              np.arange(-hy, hy + 1e-9, self.cell / 2))
         c, s_ = math.cos(a), math.sin(a)
@@ -367,20 +368,34 @@ class SeenSpace:
                                  y + s_ * gx.ravel() + c * gy.ravel())
         self._seen[iy[ok], ix[ok]] = True
 
-    def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6) -> bool:
-        """Whether turning on the spot at ``omega`` for ``horizon`` keeps the footprint's
-        outline (corners and edge points) in covered cells."""
-        if self._origin is None or omega == 0.0:
+    def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6,
+                     vx: float = 0.0, vy: float = 0.0) -> bool:
+        """Whether moving at ``(vx, vy, omega)`` (robot frame) for ``horizon`` keeps the
+        footprint's outline (corners and edge points) in covered cells."""
+        if self._origin is None or (omega == 0.0 and vx >= 0.0):
             return True
         x, y, a = pose
         hx, hy = footprint.length / 2, footprint.width / 2
         edge = np.linspace(-1.0, 1.0, 5)
         ox = np.concatenate([np.full(5, hx), np.full(5, -hx), edge * hx, edge * hx])
         oy = np.concatenate([edge * hy, edge * hy, np.full(5, hy), np.full(5, -hy)])
-        th = a + omega * np.linspace(horizon / steps, horizon, steps)[:, None]
-        px = x + np.cos(th) * ox - np.sin(th) * oy
-        py = y + np.sin(th) * ox + np.cos(th) * oy
-        ix, iy, ok = self._index(px.ravel(), py.ravel())
+        t = np.linspace(horizon / steps, horizon, steps)[:, None]
+        th = a + omega * t
+        # The pose after t at constant body velocity (midpoint heading for the translation).
+        mid = a + omega * t / 2
+        cx = x + t * (np.cos(mid) * vx - np.sin(mid) * vy)
+        cy = y + t * (np.sin(mid) * vx + np.cos(mid) * vy)
+        px = (cx + np.cos(th) * ox - np.sin(th) * oy).ravel()
+        py = (cy + np.sin(th) * ox + np.cos(th) * oy).ravel()
+        # Outline points still on the body's present rectangle are where the body already is.
+        c, s_ = math.cos(a), math.sin(a)
+        lx = c * (px - x) + s_ * (py - y)
+        ly = -s_ * (px - x) + c * (py - y)
+        out = (np.abs(lx) > hx + 1e-6) | (np.abs(ly) > hy + 1e-6)
+        px, py = px[out], py[out]
+        if px.size == 0:
+            return True
+        ix, iy, ok = self._index(px, py)
         if not ok.all():
             return False
         return bool(self._seen[iy, ix].all())

@@ -414,9 +414,18 @@ class SafetyGuard(Leaf):
         if self._seen is not None and odom is not None:
             pose = (odom.x, odom.y, odom.a)
             self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint)
-            if cmd.omega != 0.0 and not self._seen.turn_covered(
-                    pose, cmd.omega, motion.safety.horizon, robot.footprint):
-                cmd = BaseReference(cmd.vx, cmd.vy, 0.0)
+            h, fp = motion.safety.horizon, robot.footprint
+            if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy):
+                # Drop what carries the outline into never-covered space: the turn, and any
+                # backing (the rear edge moves into the blind cone), keeping the rest.
+                for cand in (BaseReference(cmd.vx, cmd.vy, 0.0),
+                             BaseReference(max(cmd.vx, 0.0), cmd.vy, cmd.omega),
+                             BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)):
+                    if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy):
+                        cmd = cand
+                        break
+                else:
+                    cmd = BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
         self.set("command_safe", safe)
         self.set("guard_points", points)
