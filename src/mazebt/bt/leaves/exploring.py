@@ -80,6 +80,10 @@ class Explore(Leaf):
         if self.p.door_cost_m is not None:
             cfg = dataclasses.replace(cfg, door_cost_m=self.p.door_cost_m)
         self._config = cfg
+        # Kept across re-entries (initialise does not reset them): goals given up stay given
+        # up, and "nothing left" stays failed rather than restart its grace period.
+        self._avoid: list[tuple[float, tuple[float, float]]] = []   # (until, goal)
+        self._empty_since: float | None = None
 
     def initialise(self) -> None:
         self._plan: Plan | None = None
@@ -91,12 +95,6 @@ class Explore(Leaf):
         self._spot_stalled = 0
         self._unturned_until = -math.inf
         self._escape_until = -math.inf
-        if not hasattr(self, "_avoid"):
-            self._avoid: list[tuple[float, tuple[float, float]]] = []   # (until, goal)
-        # Not reset here: the tree re-enters this leaf after it failed, and "nothing left" must
-        # stay failed rather than restart its grace period.
-        if not hasattr(self, "_empty_since"):
-            self._empty_since: float | None = None
 
     def update(self) -> Status:
         grid, pose = self.get("occupancy"), self.get("pose")
