@@ -15,6 +15,7 @@ It runs against :class:`~mazebt.robot.protocol.Robot` only, so a real-robot adap
 
 from __future__ import annotations
 
+import gc
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -164,6 +165,11 @@ class Supervisor:
         """Tick at the robot's control rate until the robot is no longer ok, a leaf has set
         ``task_done``, or ``max_ticks``."""
         period = self.robot_config.period
+        # Everything built so far (tree, configs, imported modules) lives as long as the loop:
+        # move it out of the collector's reach, so a full collection mid-run walks only what
+        # the loop itself made (unfrozen, a full one took 40 ms, eight control ticks' budget).
+        gc.collect()
+        gc.freeze()
         try:
             while self.robot.ok() and (max_ticks is None or self.count < max_ticks):
                 record = self.tick()
@@ -178,6 +184,7 @@ class Supervisor:
             # Whatever ends the loop (an error, Ctrl-C), a real base would keep driving on
             # its last reference: stop it.
             self.robot.send_base_reference(STOP)
+            gc.unfreeze()
         return self.log
 
     def _record_changes(self) -> str:

@@ -219,6 +219,17 @@ def _times(horizon: float, steps: int) -> np.ndarray:
     return t
 
 
+@functools.lru_cache(maxsize=8)
+def _outline(hx: float, hy: float) -> tuple[np.ndarray, np.ndarray]:
+    """Corners and edge points (five per side) of the ``2 hx`` by ``2 hy`` rectangle."""
+    edge = np.linspace(-1.0, 1.0, 5)
+    ox = np.concatenate([np.full(5, hx), np.full(5, -hx), edge * hx, edge * hx])
+    oy = np.concatenate([edge * hy, edge * hy, np.full(5, hy), np.full(5, -hy)])
+    ox.setflags(write=False)
+    oy.setflags(write=False)
+    return ox, oy
+
+
 def safe_reference(
     ref: BaseReference,
     points: np.ndarray,
@@ -336,6 +347,8 @@ class SeenSpace:
         self._seen = np.zeros((self.n, self.n), dtype=bool)
         self._origin: tuple[float, float] | None = None
         self._steps = np.arange(0.0, radius, cell / 2)
+        self._body_key: tuple[float, float] | None = None
+        self._body_pts: tuple[np.ndarray, np.ndarray] = (np.empty(0), np.empty(0))
 
     def _index(self, x: np.ndarray, y: np.ndarray):
         ix = np.floor((x - self._origin[0]) / self.cell).astype(np.intp)
@@ -350,23 +363,37 @@ class SeenSpace:
         if self._origin is None:
             h = self.n * self.cell / 2
             self._origin = (x - h, y - h)
-        reach = np.where(valid, np.minimum(ranges, self.radius), self.radius)
+        angles = np.asarray(angles)
+        # Beams far denser than the cells at ``radius`` add nothing: keep one per half cell of
+        # arc there (every 10th of the 1000-beam laser at 0.6 m).
+        step = abs(float(angles[1] - angles[0])) if angles.size > 1 else 1.0
+        stride = max(1, int(0.5 * self.cell / max(self.radius * step, 1e-9)))
+        reach = np.where(valid[::stride], np.minimum(ranges[::stride], self.radius), self.radius)
         s = self._steps
-        keep = s[None, :] <= reach[::2, None]
-        ang = np.asarray(angles)[::2] + a
+        keep = s[None, :] <= reach[:, None]
+        ang = angles[::stride] + a
         px = x + np.cos(ang)[:, None] * s[None, :]
         py = y + np.sin(ang)[:, None] * s[None, :]
-        ix, iy, ok = self._index(px[keep], py[keep])
-        self._seen[iy[ok], ix[ok]] = True
+        self._cover(px[keep], py[keep])
         # The body's own rectangle is free space; only cells wholly inside it count (a cell
         # the edge passes through may hold a wall just behind the body).
-        hx, hy = footprint.length / 2 - self.cell, footprint.width / 2 - self.cell
-        gx, gy = np.meshgrid(np.arange(-hx, hx + 1e-9, self.cell / 2),
-                             np.arange(-hy, hy + 1e-9, self.cell / 2))
+        gx, gy = self._body(footprint)
         c, s_ = math.cos(a), math.sin(a)
-        ix, iy, ok = self._index(x + c * gx.ravel() - s_ * gy.ravel(),
-                                 y + s_ * gx.ravel() + c * gy.ravel())
-        self._seen[iy[ok], ix[ok]] = True
+        self._cover(x + c * gx - s_ * gy, y + s_ * gx + c * gy)
+
+    def _cover(self, x: np.ndarray, y: np.ndarray) -> None:
+        ix, iy, ok = self._index(x, y)
+        self._seen.ravel()[iy[ok] * self.n + ix[ok]] = True
+
+    def _body(self, footprint) -> tuple[np.ndarray, np.ndarray]:
+        """Sample points of the footprint's interior (less a cell at the edge), body frame."""
+        key = (footprint.length, footprint.width)
+        if self._body_key != key:
+            hx, hy = footprint.length / 2 - self.cell, footprint.width / 2 - self.cell
+            gx, gy = np.meshgrid(np.arange(-hx, hx + 1e-9, self.cell / 2),
+                                 np.arange(-hy, hy + 1e-9, self.cell / 2))
+            self._body_key, self._body_pts = key, (gx.ravel(), gy.ravel())
+        return self._body_pts
 
     def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6,
                      vx: float = 0.0, vy: float = 0.0) -> bool:
@@ -376,10 +403,8 @@ class SeenSpace:
             return True
         x, y, a = pose
         hx, hy = footprint.length / 2, footprint.width / 2
-        edge = np.linspace(-1.0, 1.0, 5)
-        ox = np.concatenate([np.full(5, hx), np.full(5, -hx), edge * hx, edge * hx])
-        oy = np.concatenate([edge * hy, edge * hy, np.full(5, hy), np.full(5, -hy)])
-        t = np.linspace(horizon / steps, horizon, steps)[:, None]
+        ox, oy = _outline(hx, hy)
+        t = _times(float(horizon), int(steps))[:, None]
         th = a + omega * t
         # The pose after t at constant body velocity (midpoint heading for the translation).
         mid = a + omega * t / 2

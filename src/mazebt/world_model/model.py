@@ -122,6 +122,7 @@ class WorldModel:
         self.bb.pose_covariance = None
         self.occupancy: OccupancyGrid | None = None
         self._scans = 0
+        self._door_due = False
         self._door_rule = load_vision_config().door
         self.bb.occupancy = None
 
@@ -175,10 +176,16 @@ class WorldModel:
                 self.occupancy = OccupancyGrid(centre=self.pose[:2])
                 self.bb.occupancy = self.occupancy
             self._scans += 1
-            if (self._scans - 1) % self.config.occupancy_every == 0:
+            every = self.config.occupancy_every
+            if (self._scans - 1) % every == 0:
                 self.occupancy.integrate(self.pose, scan)
                 if self.occupancy.scans % self.config.door_search_every == 0:
-                    self._search_doors()
+                    self._door_due = True
+            # The search runs on a tick that did not integrate (when there is one), so that
+            # no tick carries both (the tick's p99 budget).
+            if self._door_due and (every == 1 or (self._scans - 1) % every != 0):
+                self._door_due = False
+                self._search_doors()
         if self.config.occupancy:
             self._note_door(perception)
         self.bb.pose = self.pose
