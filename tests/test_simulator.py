@@ -12,7 +12,7 @@ import pytest
 
 from mazebt.robot.config import load_robot_config
 from mazebt.robot.messages import BaseReference
-from mazebt.simulator.simulator import SimRobot
+from mazebt.simulator.simulator import SimRobot, finish_line
 from simworld import FAR_WALL, arc, config, drive, robot, settle, sim, world, wrap
 
 LIM = load_robot_config().limits
@@ -330,6 +330,28 @@ def test_no_exit_when_only_partly_inside():
     s.command(BaseReference(vx=0.5))
     for _ in range(200):
         assert s.step() is None
+
+
+# A 4 x 2 m outline whose mouth is its east side's lower half, the exit box outside it.
+OUTLINE = [[[0.0, 0.0], [4.0, 0.0]], [[0.0, 2.0], [4.0, 2.0]], [[0.0, 0.0], [0.0, 2.0]],
+           [[4.0, 1.0], [4.0, 2.0]]]
+MOUTH_EXIT = [[4.0, 0.0], [5.0, 0.0], [5.0, 1.0], [4.0, 1.0]]
+
+
+def test_the_finish_line_is_the_exit_edge_on_the_outline():
+    assert finish_line(world(OUTLINE, start=(1.0, 1.0, 0.0), exit=MOUTH_EXIT)) == (0, 1.0, 4.0)
+    # An exit inside the walls' extent has no such edge: only the polygon counts.
+    assert finish_line(world(OUTLINE, start=(1.0, 1.0, 0.0),
+                             exit=[[2.0, 0.5], [3.0, 0.5], [3.0, 1.5], [2.0, 1.5]])) is None
+
+
+def test_exit_when_wholly_across_the_finish_line_outside_the_exit_box():
+    # Beyond x = 4 but below the exit box: left diagonally at the outline's corner.
+    s = sim(world(OUTLINE, start=(4.5, -0.4, 0.5), exit=MOUTH_EXIT))
+    assert s.step() == "exit"
+    # Straddling the line is not across it (rear corners at x < 4).
+    s = sim(world(OUTLINE, start=(4.05, -0.4, 0.0), exit=MOUTH_EXIT))
+    assert s.run_for(1.0) is None
 
 
 def test_idle_after_standing_still_for_30_s():

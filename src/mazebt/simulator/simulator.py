@@ -68,6 +68,26 @@ class DoorState:
         return (x1 + f * (x2 - x1), y1 + f * (y2 - y1), x2, y2)
 
 
+def finish_line(world: World) -> tuple[int, float, float] | None:
+    """The exit's finish line when it lies on a side of the walls' bounding box, as
+    ``(axis, sign, value)``: a point ``q`` is across it when ``sign * (q[axis] - value) > 0``.
+    Beyond that side there is no wall at all, so a body wholly across it is out of the maze.
+    None when the exit's mouth is elsewhere (then only the exit polygon counts)."""
+    pts = [p for w in world.walls for p in w.segment] + [p for d in world.doors for p in d.segment]
+    if not pts:
+        return None
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    ex, ey = [p[0] for p in world.exit], [p[1] for p in world.exit]
+    tol = 1e-6
+    for axis, sign, value, coords in ((0, 1.0, max(xs), ex), (0, -1.0, min(xs), ex),
+                                      (1, 1.0, max(ys), ey), (1, -1.0, min(ys), ey)):
+        on = [abs(q - value) < tol for q in coords]
+        beyond = all(o or sign * (q - value) > 0 for o, q in zip(on, coords))
+        if sum(on) >= 2 and beyond:
+            return axis, sign, value
+    return None
+
+
 class Simulator:
     """One attempt in one world.
 
@@ -117,6 +137,7 @@ class Simulator:
         self._scan_cache: tuple[float, LaserScan] | None = None
         # The exit's bounding box: a footprint corner outside it cannot be inside the exit.
         self._exit_box = self._exit.bounds
+        self._finish = finish_line(world)
         fp = self.robot.footprint
         self._corner_radius = math.hypot(fp.length / 2, fp.width / 2)
         # Clearance: the exact value at the current pose (None until needed) and the last exact
@@ -344,6 +365,9 @@ class Simulator:
                     self._exit.contains(Polygon(corners)):
                 self.outcome = "exit"
                 return
+        if self._finish is not None and self._across_finish():
+            self.outcome = "exit"
+            return
         if math.hypot(vx, vy) > rules.idle_speed or abs(om) > rules.idle_speed:
             self._still_since = self.time
         elif self.time - self._still_since >= rules.idle_limit_s:
@@ -363,6 +387,21 @@ class Simulator:
         for lx, ly in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)):
             cx, cy = x + c * lx - s * ly, y + s * lx + c * ly
             if not (x0 <= cx <= x1 and y0 <= cy <= y1):
+                return False
+        return True
+
+    def _across_finish(self) -> bool:
+        """All footprint corners beyond the finish line (the course rule: the whole robot
+        across it). A body leaving the mouth diagonally at a corner of the outline never fits
+        inside the exit rectangle, yet it has finished."""
+        axis, sign, value = self._finish
+        fp = self.robot.footprint
+        x, y, th = self.pose
+        c, s = math.cos(th), math.sin(th)
+        hx, hy = fp.length / 2, fp.width / 2
+        for lx, ly in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)):
+            q = (x + c * lx - s * ly, y + s * lx + c * ly)[axis]
+            if sign * (q - value) <= 0.0:
                 return False
         return True
 

@@ -8,7 +8,8 @@ The schema is a public contract (other tools write these files)::
       - [[x1, y1], [x2, y2]]
     doors:                                    # optional
       - {id: door1, segment: [[x1, y1], [x2, y2]]}
-    exit: [[x, y], [x, y], [x, y], [x, y]]    # polygon; success when the whole footprint is inside
+    exit: [[x, y], [x, y], [x, y], [x, y]]    # polygon; success when the whole footprint is inside,
+                                              # or wholly across its edge on the walls' outline
     events:                                   # optional dynamic changes
       - {at: 40.0, add_walls: [...], remove_walls: [w7], close_doors: [door1], open_doors: []}
       - {when_robot_in: [[x, y], ...], add_walls: [...]}
