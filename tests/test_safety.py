@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mazebt.motion.config import load_motion_config
-from mazebt.motion.safety import PointMemory, _penetration, safe_reference, scan_points
+from mazebt.motion.safety import PointMemory, _penetration, safe_reference, scan_points, sweeps_clear
 from mazebt.robot.config import load_robot_config
 from mazebt.robot.messages import BaseReference
 
@@ -225,3 +225,19 @@ def test_seen_space_counts_where_the_body_stood():
     # sweep in a small turn.
     seen.update((0.3, 0.0, 0.0), scan.ranges, scan.angles, scan.valid, fp)
     assert seen.turn_covered((0.3, 0.0, 0.0), 0.4, 0.45, fp)
+
+
+def test_sweeps_clear_agrees_with_safe_reference_keeping_the_whole_request():
+    rng = np.random.default_rng(11)
+    fp, params = load_robot_config().footprint, load_motion_config().safety
+    refs = [BaseReference(float(vx), float(vy), float(om))
+            for vx, vy, om in rng.uniform([-0.2, -0.3, -1.0], [0.5, 0.3, 1.0], (30, 3))]
+    refs.append(BaseReference())
+    seen = set()
+    for trial in range(20):
+        pts = rng.uniform(-0.8, 0.8, (int(rng.integers(0, 60)), 2))
+        got = sweeps_clear(refs, pts, fp, params)
+        want = [safe_reference(r, pts, fp, params)[1] >= 1.0 for r in refs]
+        assert got == want
+        seen |= set(got)
+    assert seen == {True, False}   # both verdicts were exercised

@@ -230,6 +230,45 @@ def _outline(hx: float, hy: float) -> tuple[np.ndarray, np.ndarray]:
     return ox, oy
 
 
+def sweeps_clear(refs: list[BaseReference], points: np.ndarray, footprint: Footprint,
+                 params: SafetyParams) -> list[bool]:
+    """Whether each reference, unscaled, keeps the predicted sweep ``params.margin`` from every
+    point: ``safe_reference(ref, ...)[1] >= 1`` for each, in one batch and without the
+    bisection a blocked reference costs there.
+
+    Args:
+        refs: candidate references.
+        points: laser points ``(N, 2)`` in the robot frame.
+        footprint: the robot's rectangle.
+        params: margin, horizon and number of predicted poses.
+
+    Returns:
+        One flag per reference, in order.
+    """
+    moving = [i for i, r in enumerate(refs) if not r.is_zero]
+    out = [True] * len(refs)
+    if len(points) == 0 or not moving:
+        return out
+    hx = footprint.length / 2 + params.margin
+    hy = footprint.width / 2 + params.margin
+    reach = math.hypot(hx, hy) + params.horizon * max(math.hypot(refs[i].vx, refs[i].vy)
+                                                      for i in moving)
+    px, py = points[:, 0], points[:, 1]
+    m = px * px + py * py < reach * reach
+    if not m.any():
+        return out
+    nx, ny = px[m], py[m]
+    t = _times(float(params.horizon), int(params.steps))
+    allowed = np.minimum(hx - np.abs(nx), hy - np.abs(ny))
+    np.maximum(allowed, 0.0, out=allowed)
+    allowed += 1e-9
+    cmds = [(refs[i].vx, refs[i].vy, refs[i].omega) for i in moving]
+    clear = (_depths(nx, ny, cmds, t, hx, hy) <= allowed).reshape(len(cmds), -1).all(axis=1)
+    for i, c in zip(moving, clear.tolist()):
+        out[i] = c
+    return out
+
+
 def safe_reference(
     ref: BaseReference,
     points: np.ndarray,
@@ -252,10 +291,10 @@ def safe_reference(
         return ref, 1.0
     hx = footprint.length / 2 + params.margin
     hy = footprint.width / 2 + params.margin
-    # Only points the sweep can reach matter: the grown box's half-diagonal plus how far the
-    # commanded motion carries any of its corners over the horizon.
-    radius = math.hypot(hx, hy)
-    reach = radius + params.horizon * (math.hypot(ref.vx, ref.vy) + abs(ref.omega) * radius)
+    # Only points the sweep can reach matter: the box's centre moves ``t |v|`` by the time t
+    # (the midpoint rule turns v, it does not stretch it), and the box lies within its
+    # half-diagonal of that centre; the scaled variants below reach no farther.
+    reach = math.hypot(hx, hy) + params.horizon * math.hypot(ref.vx, ref.vy)
     px, py = points[:, 0], points[:, 1]
     m = px * px + py * py < reach * reach
     if not m.any():

@@ -20,7 +20,7 @@ from mazebt.bt import keys
 from mazebt.bt.leaf import REQUIRED, Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.path import follow_path
-from mazebt.motion.safety import safe_reference
+from mazebt.motion.safety import sweeps_clear
 from mazebt.robot.messages import STOP, BaseReference
 from mazebt.solving.frontier import DoorSite, Plan, load_frontier_config, plan
 from mazebt.vision.perception import JunctionKind
@@ -189,19 +189,19 @@ class Explore(Leaf):
         push = -(pts[near] / d2[near, None] ** 1.5).sum(axis=0)
         n = float(np.hypot(*push))
         push = push / n if n > 1e-9 else np.zeros(2)
-        best, best_score = None, -math.inf
         v = self.p.escape_speed
         limit = motion.safety.blind_bearing
+        cands, scores = [], []
         for ang in np.linspace(-limit, limit, 15):
             ux, uy = math.cos(ang), math.sin(ang)
             for om in (0.0, 0.4, -0.4):
-                cand = BaseReference(v * ux, v * uy, om)
-                score = ux * push[0] + uy * push[1] - 0.1 * abs(om)
-                if score <= best_score:
-                    continue
-                _, k = safe_reference(cand, pts, robot.footprint, motion.safety)
-                if k >= 1.0:
-                    best, best_score = cand, score
+                cands.append(BaseReference(v * ux, v * uy, om))
+                scores.append(ux * push[0] + uy * push[1] - 0.1 * abs(om))
+        best, best_score = None, -math.inf
+        for cand, score, clear in zip(cands, scores,
+                                      sweeps_clear(cands, pts, robot.footprint, motion.safety)):
+            if clear and score > best_score:
+                best, best_score = cand, score
         return best
 
     def _watch_turn(self, now: float, pose, cmd: BaseReference) -> None:
