@@ -372,3 +372,24 @@ def test_safety_guard_with_covered_turns_drops_an_uncovered_turn_and_backing():
     b.put(command=BaseReference(0.0, 0.0, 1.0))
     tick(SafetyGuard(name="plain"))
     assert b.command_safe.omega == 1.0
+
+
+def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
+    """0.4 m wide in a 0.5 m corridor with sigma 0.02 m range noise: raw returns fall inside
+    the margin now and then and would freeze the robot; the guard's median does not."""
+    import dataclasses
+
+    import numpy as np
+
+    rng = np.random.default_rng(2)
+    clean = scan_corridor(0.5)
+    noisy = dataclasses.replace(clean, ranges=clean.ranges + rng.normal(0.0, 0.02, clean.ranges.size))
+    b = Board()
+    b.put(scan=noisy, command=BaseReference(0.4, 0.0, 0.0))
+    tick(SafetyGuard(memory_m=0.0))
+    assert b.command_safe.vx > 0.3
+    raw = b.motion_config
+    b.put(motion_config=dataclasses.replace(raw, safety=dataclasses.replace(raw.safety,
+                                                                            median_beams=1)))
+    tick(SafetyGuard(name="raw", memory_m=0.0))
+    assert b.command_safe.vx < 0.1          # the same scan, raw: held

@@ -69,3 +69,20 @@ def test_a_straight_wall_seen_sideways_is_no_door():
     g = grid()
     corridor_x(g, -2.0, 2.0, 0.0, 3.0)                # a wide hall, no end walls
     assert _pockets(g) == []
+
+
+def test_unseen_stretches_beside_a_corridor_wall_are_no_side_walls():
+    # A 0.5 m corridor whose north wall is seen for 1.2 m between unknown stretches (the
+    # blind cone behind the robot, a wall seen poorly): the corridor is no pocket facing north.
+    g = grid()
+    corridor_x(g, -1.0, 1.0, 0.0, 0.5)
+    paint(g, -1.0, 0.25, -0.6, 0.30, 0.0)            # the north wall unknown at both ends,
+    paint(g, 0.6, 0.25, 1.0, 0.30, 0.0)              # the corridor in front of them too
+    paint(g, -1.0, -0.25, -0.6, 0.25, 0.0)
+    paint(g, 0.6, -0.25, 1.0, 0.25, 0.0)
+    assert [p for p in _pockets(g) if abs(p.facing_rad - math.pi / 2) < 1e-9] == []
+    # The same with the two ends seen as cross walls is a pocket of 1.2 m end wall.
+    paint(g, -0.65, -0.25, -0.6, 0.25, OCC_L)
+    paint(g, 0.6, -0.25, 0.65, 0.25, OCC_L)
+    north = [p for p in _pockets(g) if abs(p.facing_rad - math.pi / 2) < 1e-9]
+    assert len(north) == 1 and north[0].width_m == pytest.approx(1.2, abs=0.1)

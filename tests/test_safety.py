@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from mazebt.motion.config import load_motion_config
-from mazebt.motion.safety import PointMemory, _penetration, safe_reference, scan_points, sweeps_clear
+from mazebt.motion.safety import (PointMemory, _penetration, median_points, safe_reference,
+                                  scan_points, sweeps_clear)
 from mazebt.robot.config import load_robot_config
 from mazebt.robot.messages import BaseReference
 
@@ -241,3 +242,36 @@ def test_sweeps_clear_agrees_with_safe_reference_keeping_the_whole_request():
         assert got == want
         seen |= set(got)
     assert seen == {True, False}   # both verdicts were exercised
+
+
+def _beams(n=1000):
+    return -2.0 + 4.0 / (n - 1) * np.arange(n)
+
+
+def test_median_points_shrink_range_noise_and_keep_a_step():
+    a = _beams()
+    rng = np.random.default_rng(5)
+    # A wall 1 m ahead across the middle beams, a farther wall (2 m) beyond a step elsewhere.
+    true = np.where(np.abs(a) < 0.5, 1.0 / np.cos(a), 2.0)
+    noisy = true + rng.normal(0.0, 0.02, a.size)
+    valid = np.ones(a.size, dtype=bool)
+    raw = scan_points(noisy, a, valid)
+    med = median_points(noisy, a, valid, 7)
+    assert med.shape == raw.shape
+    mid = np.abs(a) < 0.45
+    err = lambda p: np.hypot(p[mid, 0], p[mid, 1]) - true[mid]
+    assert np.std(err(med)) < 0.6 * np.std(err(raw))
+    # The step at |a| = 0.5 stays within a beam of where it was.
+    r = np.hypot(med[:, 0], med[:, 1])
+    jumps = np.flatnonzero(np.abs(np.diff(r)) > 0.5)
+    assert len(jumps) == 2
+    assert np.all(np.abs(np.abs(a[jumps]) - 0.5) < 2 * 4.0 / 999)
+
+
+def test_median_points_drop_a_lone_return_and_pass_through_at_one():
+    a = _beams()
+    r = np.full(a.size, np.inf)
+    r[500] = 0.3
+    valid = np.isfinite(r)
+    assert len(median_points(r, a, valid, 7)) == 0
+    assert np.array_equal(median_points(r, a, valid, 1), scan_points(r, a, valid))

@@ -44,6 +44,7 @@ class SafetyParams:
     horizon: float
     steps: float
     blind_bearing: float
+    median_beams: float
 
 
 @dataclass(frozen=True)

@@ -40,3 +40,7 @@ safety:
   steps: 6                # poses checked along the sweep
   blind_bearing: 1.85     # never translate toward a bearing beyond this [rad]: the laser sees
                           # +-2.0, and what lies behind may never have been seen at all
+  median_beams: 7         # the guard checks each range as the median of this many neighbouring
+                          # beams (odd; 1: the raw returns). Raw noise of sigma 0.02 m put
+                          # returns inside the margin of a 0.4 m body centred in a 0.5 m
+                          # corridor and froze it; a step edge (a wall's end) survives the median

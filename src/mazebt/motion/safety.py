@@ -19,6 +19,7 @@ import functools
 import math
 
 import numpy as np
+from scipy import ndimage
 
 from mazebt.motion.config import SafetyParams
 from mazebt.robot.config import Footprint
@@ -46,6 +47,20 @@ def scan_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray) -> np
     np.multiply(r, cos_a[valid], out=out[:, 0])
     np.multiply(r, sin_a[valid], out=out[:, 1])
     return out
+
+
+def median_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray, beams: int
+                  ) -> np.ndarray:
+    """:func:`scan_points` of the running median of ``beams`` neighbouring ranges (a beam with
+    no return counts as infinitely far): independent range noise shrinks by about
+    ``sqrt(2 beams / pi)``, while a step in range (a wall's end, a door's edge) stays where it is.
+    A return with no valid neighbours is dropped."""
+    if beams <= 1:
+        return scan_points(ranges, angles, valid)
+    r = np.where(valid, ranges, np.inf)
+    m = ndimage.median_filter(r, size=beams, mode="nearest")
+    ok = np.isfinite(m)
+    return scan_points(np.where(ok, m, 0.0), angles, ok)
 
 
 class PointMemory:

@@ -56,6 +56,7 @@ class WorldModelConfig:
     door_search_every: int
     door_search_radius_m: float
     door_stand_m: float
+    door_side_seen: float
 
 
 def load_world_model_config(path: str | Path | None = None) -> WorldModelConfig:
@@ -73,7 +74,7 @@ def _load(path: Path) -> WorldModelConfig:
     c = Checker(source)
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
                                    "occupancy_every", "door_merge_m", "door_search_every", "door_search_radius_m",
-                                   "door_stand_m"])
+                                   "door_stand_m", "door_side_seen"])
     c.raise_if_any()
     for key in ("localisation", "occupancy"):
         if not isinstance(top[key], bool):
@@ -85,9 +86,10 @@ def _load(path: Path) -> WorldModelConfig:
     occ_every = c.integer(("occupancy_every",), top["occupancy_every"], minimum=1)
     stand = c.number(("door_stand_m",), top["door_stand_m"], positive=True)
     radius = c.number(("door_search_radius_m",), top["door_search_radius_m"], positive=True)
+    side = c.number(("door_side_seen",), top["door_side_seen"], minimum=0.0, maximum=1.0)
     c.raise_if_any()
     return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], occ_every, merge,
-                            every, radius, stand)
+                            every, radius, stand, side)
 
 
 class WorldModel:
@@ -217,7 +219,8 @@ class WorldModel:
         origin = (float(x0) - grid.cell_m / 2, float(y0) - grid.cell_m / 2)
         for p in find_pockets(grid.classes(win), origin, grid.cell_m, d.end_wall_min_m,
                               d.end_wall_max_m, d.side_wall_min_m, d.tolerance_m,
-                              self.config.door_stand_m):
+                              self.config.door_stand_m, d.wall_seen_fraction,
+                              self.config.door_side_seen):
             self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad))
 
     def _add_door(self, x: float, y: float, facing: Direction) -> None:

@@ -11,7 +11,9 @@ transposed), with O the occupied and F the free cells:
   cell of wall smear skipped) clear: none occupied and at least 70 % seen free;
 - a pocket is a run of face cells down a column whose length is the end-wall size, bounded above
   and below by side walls: rows whose cells ``c-k .. c-1`` are mostly not free (occupied, or
-  unknown where the laser saw the wall only at a grazing angle).
+  unknown where the laser saw the wall only at a grazing angle) and partly seen occupied (an
+  unseen stretch alone is no wall: beside a corridor's long wall it made a "pocket" of the
+  corridor itself, which the robot then tried to turn and face).
 
 A straight wall seen sideways gives a run that is too long or has no side walls; an L bend or a T
 leaves a free row beside the run. The stand point is ``stand_m`` in front of the end wall,
@@ -47,7 +49,8 @@ class Pocket:
 
 def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float,
                  end_wall_min_m: float, end_wall_max_m: float, side_wall_min_m: float,
-                 tolerance_m: float, stand_m: float, side_fraction: float = 0.6) -> list[Pocket]:
+                 tolerance_m: float, stand_m: float, side_fraction: float = 0.6,
+                 side_occupied: float = 0.3) -> list[Pocket]:
     """Every door-sized dead end in a window of the occupancy grid.
 
     Args:
@@ -57,6 +60,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
         end_wall_min_m, end_wall_max_m, side_wall_min_m, tolerance_m: the door rule's sizes.
         stand_m: distance from the end wall to the stand point [m].
         side_fraction: share of a side wall's cells that must not be free.
+        side_occupied: share of a side wall's cells that must be seen occupied.
 
     Returns:
         The pockets found.
@@ -76,7 +80,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     hi = (end_wall_max_m + tolerance_m) / cell_m
     stand = int(round(stand_m / cell_m))
     for o, f, facing, back in views:
-        for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction):
+        for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction, side_occupied):
             sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
             x = origin[0] + (sc + 0.5) * cell_m
             y = origin[1] + (sr + 0.5) * cell_m
@@ -85,7 +89,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
 
 
 def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float,
-          interior_free: float = 0.7):
+          side_occupied: float, interior_free: float = 0.7):
     """East-facing pockets in one view: (row, col, first row, last row) of each end wall."""
     rows, cols = o.shape
     if cols < k + 3 or rows < 3:
@@ -125,5 +129,10 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     below = np.maximum(pad[sr, sc], pad[sr + 1, sc])          # rows r0-2, r0-1
     above = np.maximum(pad[er + 3, sc], pad[er + 4, sc])      # rows r1+1, r1+2
     walled = (below >= side_fraction) & (above >= side_fraction)
+    seen = np.zeros((rows, cols), dtype=np.float32)
+    seen[:, c] = (ocum[:, c] - ocum[:, c - k]) / k
+    pad = np.vstack([np.zeros((2, cols), np.float32), seen, np.zeros((2, cols), np.float32)])
+    walled &= (np.maximum(pad[sr, sc], pad[sr + 1, sc]) >= side_occupied) & \
+        (np.maximum(pad[er + 3, sc], pad[er + 4, sc]) >= side_occupied)
     for r0, r1, col in zip(sr[walled], er[walled], sc[walled]):
         yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1)

@@ -10,3 +10,5 @@ door_merge_m: 0.6     # a door candidate seen this close to a known one is the s
 door_search_every: 5  # look for door-sized dead ends every n-th scan the grid takes (1 Hz)
 door_search_radius_m: 3.0  # ... within this of the robot (the laser saw farther ones when near) [m]
 door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]
+door_side_seen: 0.3   # of a grid pocket's side wall, this share must be seen occupied (vision.yaml's
+                      # door.wall_seen_fraction is the share that must not be seen free)

@@ -16,7 +16,7 @@ from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.corridor import follow_corridor, front_distance
-from mazebt.motion.safety import (PointMemory, SeenSpace, drop_blind_translation,
+from mazebt.motion.safety import (PointMemory, SeenSpace, drop_blind_translation, median_points,
                                   safe_reference, scan_points)
 from mazebt.motion.turn import TurnTracker, turn_path
 from mazebt.robot.messages import STOP, BaseReference
@@ -397,8 +397,10 @@ class SafetyGuard(Leaf):
         if scan is None or robot is None or motion is None:
             self.set("command_safe", STOP)
             return Status.RUNNING
-        # From the raw scan, not vision's record: the last line of defence depends on nothing else.
-        points = _points(scan)
+        # From the scan itself, not vision's record: the last line of defence depends on nothing
+        # else.
+        points = median_points(scan.ranges, scan.angles, scan.valid,
+                               int(motion.safety.median_beams))
         if odom is not None:
             if self._last_odom is not None:
                 last = self._last_odom
