@@ -20,7 +20,7 @@ from mazebt.cli import main
 from mazebt.errors import UserError
 
 AGG_COLUMNS = ["tree", "runs", "success_rate", "outcomes", "time_ratio_median", "time_ratio_p90",
-               "collisions", "door_requests", "tick_ms_mean", "tick_ms_p99_max",
+               "time_ratio_median_all", "collisions", "door_requests", "tick_ms_mean", "tick_ms_p99_max",
                "pose_error_m_max", "odometry_error_m_max"]
 OUT_FILES = ("runs.csv", "runs.md", "summary.csv", "summary.md", "comparison.png")
 
@@ -309,6 +309,9 @@ def test_aggregate_success_rate_median_and_p90():
     # 4th and 5th of five values: 2.0 + 0.6 * (3.0 - 2.0) = 2.6.
     assert a["time_ratio_median"] == pytest.approx(1.4)
     assert a["time_ratio_p90"] == pytest.approx(2.6)
+    # Over all seven runs, the two failures counting as inf: the 4th of seven sorted values.
+    assert a["time_ratio_median_all"] == pytest.approx(sorted(
+        r["time_ratio"] for r in rows[:7] if r["outcome"] == "exit")[3])
     assert a["collisions"] == 2 and a["door_requests"] == 1
     b = agg["b"]
     assert b["success_rate"] == 0.5
@@ -323,6 +326,7 @@ def test_aggregate_of_failures_only_and_error_rows():
     (a,) = aggregate(rows)
     assert a["success_rate"] == 0.0 and a["runs"] == 2
     assert a["time_ratio_median"] is None and a["time_ratio_p90"] is None
+    assert a["time_ratio_median_all"] == math.inf
     assert a["outcomes"] == "error:1 timeout:1"
     assert a["collisions"] == 0
     assert a["tick_ms_mean"] == pytest.approx(1.0)

@@ -281,6 +281,18 @@ def _pct(values: list[float], q: float) -> float | None:
     return round(float(np.percentile(values, q)), 3) if values else None
 
 
+def _median_all(rows: list[dict]) -> float | None:
+    """Median time ratio over every run, a failed run counting as slower than any exit (inf):
+    trees that fail differently compare on the same worlds, not each on its own easy ones."""
+    if not rows:
+        return None
+    v = sorted(r["time_ratio"] if r.get("success") and r.get("time_ratio") is not None
+               else math.inf for r in rows)
+    n = len(v)
+    m = v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+    return round(m, 3) if math.isfinite(m) else math.inf
+
+
 def _max(rows: list[dict], key: str) -> float | None:
     values = [r[key] for r in rows if r.get(key) is not None]
     return round(float(max(values)), 4) if values else None
@@ -303,6 +315,7 @@ def aggregate(rows: list[dict]) -> list[dict]:
             "outcomes": " ".join(f"{k}:{v}" for k, v in sorted(outcomes.items())),
             "time_ratio_median": _pct(ratios, 50),
             "time_ratio_p90": _pct(ratios, 90),
+            "time_ratio_median_all": _median_all(rs),
             "collisions": sum(int(r.get("collisions") or 0) for r in rs),
             "door_requests": sum(int(r.get("door_requests") or 0) for r in rs),
             "tick_ms_mean": round(float(np.mean(ticks)), 3) if ticks else None,
