@@ -262,26 +262,46 @@ def sweeps_clear(refs: list[BaseReference], points: np.ndarray, footprint: Footp
     """
     moving = [i for i, r in enumerate(refs) if not r.is_zero]
     out = [True] * len(refs)
-    if len(points) == 0 or not moving:
+    if not moving:
         return out
-    hx = footprint.length / 2 + params.margin
-    hy = footprint.width / 2 + params.margin
-    reach = math.hypot(hx, hy) + params.horizon * max(math.hypot(refs[i].vx, refs[i].vy)
-                                                      for i in moving)
-    px, py = points[:, 0], points[:, 1]
-    m = px * px + py * py < reach * reach
-    if not m.any():
+    near = _reachable(points, footprint, params, max(math.hypot(refs[i].vx, refs[i].vy)
+                                                     for i in moving))
+    if near is None:
         return out
-    nx, ny = px[m], py[m]
+    nx, ny, allowed, hx, hy = near
     t = _times(float(params.horizon), int(params.steps))
-    allowed = np.minimum(hx - np.abs(nx), hy - np.abs(ny))
-    np.maximum(allowed, 0.0, out=allowed)
-    allowed += 1e-9
     cmds = [(refs[i].vx, refs[i].vy, refs[i].omega) for i in moving]
     clear = (_depths(nx, ny, cmds, t, hx, hy) <= allowed).reshape(len(cmds), -1).all(axis=1)
     for i, c in zip(moving, clear.tolist()):
         out[i] = c
     return out
+
+
+def _reachable(points: np.ndarray, footprint: Footprint, params: SafetyParams, speed: float):
+    """The points a sweep at translation ``speed`` can reach, as x and y columns, with each
+    one's allowed depth, and the grown box's half sides: ``(x, y, allowed, hx, hy)``; None when
+    no point is in reach.
+
+    The box's centre moves ``t |v|`` by the time t (the midpoint rule turns v, it does not
+    stretch it) and the box lies within its half-diagonal of that centre, so no point beyond
+    ``hypot(hx, hy) + horizon |v|`` can enter it. Points already inside the grown box may not
+    get deeper; all others must stay out (at t = 0 a point's depth is
+    ``min(h_x - |x|, h_y - |y|)``).
+    """
+    if len(points) == 0:
+        return None
+    hx = footprint.length / 2 + params.margin
+    hy = footprint.width / 2 + params.margin
+    reach = math.hypot(hx, hy) + params.horizon * speed
+    px, py = points[:, 0], points[:, 1]
+    m = px * px + py * py < reach * reach
+    if not m.any():
+        return None
+    nx, ny = px[m], py[m]
+    allowed = np.minimum(hx - np.abs(nx), hy - np.abs(ny))
+    np.maximum(allowed, 0.0, out=allowed)
+    allowed += 1e-9
+    return nx, ny, allowed, hx, hy
 
 
 def safe_reference(
@@ -302,25 +322,14 @@ def safe_reference(
         ``(reference, k)``: the safe reference and how much of the request it keeps (1 =
         untouched, 0 = stopped).
     """
-    if len(points) == 0 or ref.is_zero:
+    if ref.is_zero:
         return ref, 1.0
-    hx = footprint.length / 2 + params.margin
-    hy = footprint.width / 2 + params.margin
-    # Only points the sweep can reach matter: the box's centre moves ``t |v|`` by the time t
-    # (the midpoint rule turns v, it does not stretch it), and the box lies within its
-    # half-diagonal of that centre; the scaled variants below reach no farther.
-    reach = math.hypot(hx, hy) + params.horizon * math.hypot(ref.vx, ref.vy)
-    px, py = points[:, 0], points[:, 1]
-    m = px * px + py * py < reach * reach
-    if not m.any():
+    # The scaled variants below reach no farther than the request.
+    near = _reachable(points, footprint, params, math.hypot(ref.vx, ref.vy))
+    if near is None:
         return ref, 1.0
-    nx, ny = px[m], py[m]
+    nx, ny, allowed, hx, hy = near
     t = _times(float(params.horizon), int(params.steps))
-    # Points already inside the grown box may not get deeper; all others must stay out. (At
-    # t = 0 a point's depth is min(h_x - |x|, h_y - |y|).)
-    allowed = np.minimum(hx - np.abs(nx), hy - np.abs(ny))
-    np.maximum(allowed, 0.0, out=allowed)
-    allowed += 1e-9
 
     def ok_many(cmds: list[tuple[float, float, float]]) -> list[bool]:
         """Whether each command's sweep keeps clear (all commands in one batch)."""
