@@ -261,6 +261,8 @@ def test_median_points_shrink_range_noise_and_keep_a_step():
     mid = np.abs(a) < 0.45
     err = lambda p: np.hypot(p[mid, 0], p[mid, 1]) - true[mid]
     assert np.std(err(med)) < 0.6 * np.std(err(raw))
+    # Noise alone is never an edge: keeping edges adds nothing on a wall.
+    assert len(median_points(true + 0.01 * np.sign(np.sin(37 * a)), a, valid, 7, 0.06)) == a.size
     # The step at |a| = 0.5 stays within a beam of where it was.
     r = np.hypot(med[:, 0], med[:, 1])
     jumps = np.flatnonzero(np.abs(np.diff(r)) > 0.5)
@@ -274,4 +276,25 @@ def test_median_points_drop_a_lone_return_and_pass_through_at_one():
     r[500] = 0.3
     valid = np.isfinite(r)
     assert len(median_points(r, a, valid, 7)) == 0
+    # ... unless nearer returns than their median are kept as edges.
+    kept = median_points(r, a, valid, 7, keep_nearer=0.06)
+    assert np.allclose(kept, scan_points(r, a, valid))
     assert np.array_equal(median_points(r, a, valid, 1), scan_points(r, a, valid))
+
+
+def test_memory_keeps_an_old_point_near_in_the_blind_cone_only():
+    fov = (-2.0, 2.0)
+    near_pt, far_pt = np.array([[0.3, 0.0]]), np.array([[1.0, 0.0]])
+    for keep, expect in ((0.5, 1), (0.0, 0)):
+        mem = PointMemory(seconds=1.0, stride=1, radius=1.2, keep_near=keep)
+        mem.update(0.0, np.vstack([near_pt, far_pt]), (0.0, 0.0, 0.0), fov)
+        # Turned round and long past the memory's age: both points lie straight behind.
+        got = mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)
+        assert len(got) == expect
+        if expect:
+            np.testing.assert_allclose(got[0], [-0.3, 0.0], atol=1e-12)
+    # In the field of view an old point goes: the scan itself shows what is there now.
+    mem = PointMemory(seconds=1.0, stride=1, radius=1.2, keep_near=0.5)
+    mem.update(0.0, near_pt, (0.0, 0.0, 0.0), fov)
+    mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, 0.0), fov)
+    assert len(mem.update(5.5, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)) == 0

@@ -45,6 +45,7 @@ class SafetyParams:
     steps: float
     blind_bearing: float
     median_beams: float
+    median_keep_m: float
 
 
 @dataclass(frozen=True)

@@ -43,4 +43,6 @@ safety:
   median_beams: 7         # the guard checks each range as the median of this many neighbouring
                           # beams (odd; 1: the raw returns). Raw noise of sigma 0.02 m put
                           # returns inside the margin of a 0.4 m body centred in a 0.5 m
-                          # corridor and froze it; a step edge (a wall's end) survives the median
+                          # corridor and froze it
+  median_keep_m: 0.06     # ... but a return nearer than its median by more than this (3 sigma of
+                          # the worst noise) is an edge, a wall's tip: it is checked as it is

@@ -49,18 +49,23 @@ def scan_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray) -> np
     return out
 
 
-def median_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray, beams: int
-                  ) -> np.ndarray:
+def median_points(ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray, beams: int,
+                  keep_nearer: float = math.inf) -> np.ndarray:
     """:func:`scan_points` of the running median of ``beams`` neighbouring ranges (a beam with
     no return counts as infinitely far): independent range noise shrinks by about
-    ``sqrt(2 beams / pi)``, while a step in range (a wall's end, a door's edge) stays where it is.
-    A return with no valid neighbours is dropped."""
+    ``sqrt(2 beams / pi)``. A return nearer than its median by more than ``keep_nearer`` is
+    kept as it is as well: what the median moves that far is no noise but an edge (a wall's
+    tip seen beside a farther wall, a lone return), and the guard must not lose it."""
     if beams <= 1:
         return scan_points(ranges, angles, valid)
     r = np.where(valid, ranges, np.inf)
     m = ndimage.median_filter(r, size=beams, mode="nearest")
     ok = np.isfinite(m)
-    return scan_points(np.where(ok, m, 0.0), angles, ok)
+    edge = valid & (m - np.where(valid, ranges, 0.0) > keep_nearer)
+    pts = scan_points(np.where(ok, m, 0.0), angles, ok)
+    if not edge.any():
+        return pts
+    return np.vstack([pts, scan_points(ranges, angles, edge)])
 
 
 class PointMemory:
@@ -80,11 +85,16 @@ class PointMemory:
         radius: only points this close to the robot are kept [m].
         min_step: a scan less than this (stamp units) after the last one kept adds no points,
             so memory stays bounded while the clock stands still.
+        keep_near: a point older than ``seconds`` is still kept while it lies this close to the
+            robot in the blind cone [m]: nothing can see it again there, and it is what a turn
+            would swing the rear into (a wall's tip 1 cm behind the rear face was forgotten
+            after the robot had turned on the spot for a while, then hit by the next turn).
     """
 
     def __init__(self, seconds: float = 2.0, stride: int = 4, radius: float = 1.2,
-                 min_step: float = 0.0):
+                 min_step: float = 0.0, keep_near: float = 0.0):
         self.seconds = seconds
+        self.keep_near = keep_near
         self.stride = stride
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
         self.min_step = min_step
@@ -95,12 +105,22 @@ class PointMemory:
         self._buf = np.zeros((3, 256))     # x, y, stamp
         self._lo = self._hi = 0
 
-    def _forget(self, stamp: float) -> None:
-        """Drop the points of scans older than ``seconds`` (keeping the order of the rest)."""
+    def _forget(self, stamp: float, pose, fov: tuple[float, float]) -> None:
+        """Drop the points of scans older than ``seconds`` (keeping the order of the rest), but
+        those within ``keep_near`` of the robot's ``pose`` outside the field of view ``fov``."""
         lo, hi = self._lo, self._hi
         if hi == lo:
             return
         fresh = stamp - self._buf[2, lo:hi] <= self.seconds
+        if self.keep_near > 0.0 and not fresh.all():
+            old = np.flatnonzero(~fresh)
+            x, y, a = pose
+            c, s = math.cos(a), math.sin(a)
+            dx, dy = self._buf[0, lo + old] - x, self._buf[1, lo + old] - y
+            bx, by = c * dx + s * dy, -s * dx + c * dy
+            near = bx * bx + by * by < self.keep_near * self.keep_near
+            bearing = np.arctan2(by[near], bx[near])
+            fresh[old[near][(bearing < fov[0]) | (bearing > fov[1])]] = True
         first = int(fresh.argmax())
         if not fresh[first]:
             self._lo = self._hi = 0
@@ -144,7 +164,7 @@ class PointMemory:
         else:
             self._last_kept = stamp
         m = len(qx)
-        self._forget(stamp)
+        self._forget(stamp, pose, fov)
         self._room(m)
         lo, hi = self._lo, self._hi
         buf = self._buf

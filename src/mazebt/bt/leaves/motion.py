@@ -380,13 +380,16 @@ class SafetyGuard(Leaf):
                     "through space the laser has never covered (the blind cone behind it)"),
               Param("memory_s", float, None, "if set, points also age with time: standing still "
                     "they are forgotten after this many seconds (a point's age is metres of "
-                    "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0))
+                    "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0),
+              Param("keep_near_m", float, 0.5, "a remembered point this close in the blind cone "
+                    "is kept whatever its age: the body's sweep over the horizon reaches about "
+                    "0.5 m (0 keeps nothing past its age) [m]", minimum=0.0))
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
         super().__init__(name, remap, **params)
         # The memory's clock is the motion so far, not time: odometry drift grows with motion,
         # and a robot held still (by this guard) must not forget the wall behind it.
-        self._memory = PointMemory(self.p.memory_m, min_step=0.01)
+        self._memory = PointMemory(self.p.memory_m, min_step=0.01, keep_near=self.p.keep_near_m)
         self._seen = SeenSpace() if self.p.covered_turns else None
         self._motion = 0.0
         self._last_odom = None
@@ -400,7 +403,7 @@ class SafetyGuard(Leaf):
         # From the scan itself, not vision's record: the last line of defence depends on nothing
         # else.
         points = median_points(scan.ranges, scan.angles, scan.valid,
-                               int(motion.safety.median_beams))
+                               int(motion.safety.median_beams), motion.safety.median_keep_m)
         if odom is not None:
             if self._last_odom is not None:
                 last = self._last_odom
