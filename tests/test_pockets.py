@@ -86,3 +86,22 @@ def test_unseen_stretches_beside_a_corridor_wall_are_no_side_walls():
     paint(g, 0.6, -0.25, 0.65, 0.25, OCC_L)
     north = [p for p in _pockets(g) if abs(p.facing_rad - math.pi / 2) < 1e-9]
     assert len(north) == 1 and north[0].width_m == pytest.approx(1.2, abs=0.1)
+
+
+def test_an_end_wall_partly_unknown_next_to_a_side_wall_still_makes_a_pocket():
+    # The east end wall of a 0.65 m dead end seen once from afar: its last 0.15 m (next to the
+    # north side wall) still unknown, the interior in front of it seen free.
+    g = _dead_end(0.65)
+    paint(g, 2.0, 0.175, 2.05, 0.325, 0.0)
+    w = g.window()
+    x0, y0 = g.centre_of(w[0], w[2])
+    origin = (float(x0) - g.cell_m / 2, float(y0) - g.cell_m / 2)
+    found = find_pockets(g.classes(w), origin, g.cell_m, **RULE, bridge_m=0.15)
+    east = [p for p in found if p.facing_rad == 0.0]
+    assert len(east) == 1 and east[0].width_m == pytest.approx(0.65, abs=0.1)
+    # Without bridging the run stops at the unknown stretch, short of the side wall.
+    assert [p for p in _pockets(g) if p.facing_rad == 0.0] == []
+    # A wider unknown stretch than the bridge is no end wall.
+    paint(g, 2.0, 0.0, 2.05, 0.325, 0.0)
+    found = find_pockets(g.classes(w), origin, g.cell_m, **RULE, bridge_m=0.15)
+    assert [p for p in found if p.facing_rad == 0.0] == []

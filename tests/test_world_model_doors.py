@@ -63,3 +63,14 @@ def test_without_occupancy_no_grid_and_no_door_nodes_are_kept():
         wm.update(perception(K.DEAD_END, distance=0.7, door=True),
                   Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0, front=2.0))
     assert wm.occupancy is None and wm.bb.occupancy is None and len(wm.graph) == 0
+
+
+def test_a_dead_end_seen_from_afar_is_found_by_the_full_search():
+    # The dead end 3.4 m ahead, beyond the 3 m search radius: only the every-n-th full search
+    # over the grid finds it (a corridor that ends in a door, seen from its far end).
+    scan = scan_corridor(1.0, front=3.4)
+    for full_every, expect in ((1, 1), (10 ** 6, 0)):
+        wm = _model(door_search_full_every=full_every)
+        for k in range(60):
+            wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+        assert len(_doors(wm)) == expect

@@ -55,8 +55,10 @@ class WorldModelConfig:
     door_merge_m: float
     door_search_every: int
     door_search_radius_m: float
+    door_search_full_every: int
     door_stand_m: float
     door_side_seen: float
+    door_wall_gap_m: float
 
 
 def load_world_model_config(path: str | Path | None = None) -> WorldModelConfig:
@@ -73,8 +75,9 @@ def _load(path: Path) -> WorldModelConfig:
     data, source = yamlsource.load(path)
     c = Checker(source)
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
-                                   "occupancy_every", "door_merge_m", "door_search_every", "door_search_radius_m",
-                                   "door_stand_m", "door_side_seen"])
+                               "occupancy_every", "door_merge_m", "door_search_every",
+                               "door_search_radius_m", "door_search_full_every", "door_stand_m",
+                               "door_side_seen", "door_wall_gap_m"])
     c.raise_if_any()
     for key in ("localisation", "occupancy"):
         if not isinstance(top[key], bool):
@@ -86,10 +89,12 @@ def _load(path: Path) -> WorldModelConfig:
     occ_every = c.integer(("occupancy_every",), top["occupancy_every"], minimum=1)
     stand = c.number(("door_stand_m",), top["door_stand_m"], positive=True)
     radius = c.number(("door_search_radius_m",), top["door_search_radius_m"], positive=True)
+    full = c.integer(("door_search_full_every",), top["door_search_full_every"], minimum=1)
     side = c.number(("door_side_seen",), top["door_side_seen"], minimum=0.0, maximum=1.0)
+    gap = c.number(("door_wall_gap_m",), top["door_wall_gap_m"], minimum=0.0)
     c.raise_if_any()
     return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], occ_every, merge,
-                            every, radius, stand, side)
+                            every, radius, full, stand, side, gap)
 
 
 class WorldModel:
@@ -125,6 +130,7 @@ class WorldModel:
         self.occupancy: OccupancyGrid | None = None
         self._scans = 0
         self._door_due = False
+        self._searches = 0
         self._door_rule = load_vision_config().door
         self.bb.occupancy = None
 
@@ -208,10 +214,13 @@ class WorldModel:
         win = grid.window()
         if win is None:
             return
-        # Only around the robot: farther pockets were searched when the robot was near them.
-        iy, ix = grid.cell_of(self.pose[0], self.pose[1])
-        r = int(self.config.door_search_radius_m / grid.cell_m)
-        win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r), min(win[3], ix + r))
+        self._searches += 1
+        if self._searches % self.config.door_search_full_every:
+            # Around the robot, where the grid changes most; now and then all of it.
+            iy, ix = grid.cell_of(self.pose[0], self.pose[1])
+            r = int(self.config.door_search_radius_m / grid.cell_m)
+            win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r),
+                   min(win[3], ix + r))
         if win[0] >= win[1] or win[2] >= win[3]:
             return
         d = self._door_rule
@@ -220,7 +229,7 @@ class WorldModel:
         for p in find_pockets(grid.classes(win), origin, grid.cell_m, d.end_wall_min_m,
                               d.end_wall_max_m, d.side_wall_min_m, d.tolerance_m,
                               self.config.door_stand_m, d.wall_seen_fraction,
-                              self.config.door_side_seen):
+                              self.config.door_side_seen, self.config.door_wall_gap_m):
             self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad))
 
     def _add_door(self, x: float, y: float, facing: Direction) -> None:

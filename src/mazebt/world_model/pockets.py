@@ -50,7 +50,7 @@ class Pocket:
 def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float,
                  end_wall_min_m: float, end_wall_max_m: float, side_wall_min_m: float,
                  tolerance_m: float, stand_m: float, side_fraction: float = 0.6,
-                 side_occupied: float = 0.3) -> list[Pocket]:
+                 side_occupied: float = 0.3, bridge_m: float = 0.0) -> list[Pocket]:
     """Every door-sized dead end in a window of the occupancy grid.
 
     Args:
@@ -61,6 +61,8 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
         stand_m: distance from the end wall to the stand point [m].
         side_fraction: share of a side wall's cells that must not be free.
         side_occupied: share of a side wall's cells that must be seen occupied.
+        bridge_m: stretches of the end wall up to this long still unknown, with the interior
+            seen free in front of them, do not break it [m].
 
     Returns:
         The pockets found.
@@ -79,8 +81,9 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     lo = (end_wall_min_m - tolerance_m) / cell_m
     hi = (end_wall_max_m + tolerance_m) / cell_m
     stand = int(round(stand_m / cell_m))
+    bridge = int(round(bridge_m / cell_m))
     for o, f, facing, back in views:
-        for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction, side_occupied):
+        for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction, side_occupied, bridge):
             sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
             x = origin[0] + (sc + 0.5) * cell_m
             y = origin[1] + (sr + 0.5) * cell_m
@@ -89,7 +92,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
 
 
 def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float,
-          side_occupied: float, interior_free: float = 0.7):
+          side_occupied: float, bridge: int = 0, interior_free: float = 0.7):
     """East-facing pockets in one view: (row, col, first row, last row) of each end wall."""
     rows, cols = o.shape
     if cols < k + 3 or rows < 3:
@@ -116,6 +119,24 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     # two pockets must keep them apart).
     gap = ~face[1:-1] & face[:-2] & face[2:] & (side[1:-1] < side_fraction)
     face[1:-1] |= gap
+    # Up to ``bridge`` end-wall cells still unknown (hit once, seen from afar) with the interior
+    # free in front of them extend a run of face cells, between two runs or up to a side wall
+    # (which the side-wall test below then requires).
+    unseen = np.zeros_like(o)
+    unseen[:, c] = ~o[:, c] & ~f[:, c] & (occ_n == 0) & (free_n >= interior_free * k)
+    grown = face.copy()
+    for g in range(1, min(bridge, rows - 1) + 1):
+        stretch = unseen[:rows - g + 1].copy()             # unseen at r .. r + g - 1
+        for j in range(1, g):
+            stretch &= unseen[j:rows - g + 1 + j]
+        after = np.zeros_like(stretch)                     # face at r - 1: extend downwards
+        after[1:] = face[:rows - g]
+        before = np.zeros_like(stretch)                    # face at r + g: extend upwards
+        before[:rows - g] = face[g:]
+        ext = stretch & (after | before)
+        for j in range(g):
+            grown[j:rows - g + 1 + j] |= ext
+    face = grown
     # Runs down each column, all columns at once: +1 where a run starts, -1 after it ends.
     edges = np.diff(np.vstack([np.zeros((1, cols), np.int8), face.astype(np.int8),
                                np.zeros((1, cols), np.int8)]), axis=0)

@@ -8,7 +8,10 @@ occupancy: true      # keep an occupancy grid (occupancy.yaml) for trees that re
 occupancy_every: 2    # fold every n-th scan into it (5 Hz is plenty for a map; halves its cost)
 door_merge_m: 0.6     # a door candidate seen this close to a known one is the same door [m]
 door_search_every: 5  # look for door-sized dead ends every n-th scan the grid takes (1 Hz)
-door_search_radius_m: 3.0  # ... within this of the robot (the laser saw farther ones when near) [m]
+door_search_radius_m: 3.0  # ... within this of the robot, to bound the cost [m]
+door_search_full_every: 5  # ... and every n-th search over all the grid has seen: a door seen
+                           # only from afar (a long corridor ending in it) is a candidate too
 door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]
 door_side_seen: 0.3   # of a grid pocket's side wall, this share must be seen occupied (vision.yaml's
                       # door.wall_seen_fraction is the share that must not be seen free)
+door_wall_gap_m: 0.15 # a pocket's end wall may be unknown this far (a door seen once, from afar) [m]
