@@ -69,3 +69,44 @@ def test_wait_door_open_succeeds_when_the_free_distance_ahead_grows():
     assert tick(leaf) == Status.RUNNING            # 0.2 m: not yet
     b.put(perception=_dead_end_with_wall_at(1.6), time=2.0)
     assert tick(leaf) == Status.SUCCESS and b.command == STOP
+
+
+def test_wait_door_open_looks_toward_the_targeted_door_when_not_square_to_it():
+    # The robot stands turned 0.9 rad left of the door (held short of facing it): the door lies
+    # 0.5 m away along the door's direction; straight ahead a wall's end stays at 0.45 m.
+    import dataclasses
+    import math
+
+    import numpy as np
+    import py_trees
+    from py_trees.common import Access
+
+    from mazebt.solving.frontier import DoorSite, Target
+
+    def scene(door_at):
+        ts = np.linspace(-0.25, 0.25, 26)
+        b = -0.9                                       # the door's bearing in the robot frame
+        door = np.column_stack([door_at * math.cos(b) - ts * math.sin(b),
+                                door_at * math.sin(b) + ts * math.cos(b)])
+        ahead = np.column_stack([np.full(13, 0.45), np.linspace(-0.15, 0.15, 13)])
+        return dataclasses.replace(perception(JunctionKind.DEAD_END, distance=0.3),
+                                   points=np.vstack([door, ahead]))
+
+    b = Board()
+    w = py_trees.blackboard.Client(name="test-world-model")
+    for k in ("pose", "target"):
+        w.register_key(key=k, access=Access.WRITE, remap_to="/" + k)
+    site = DoorSite("n0", (0.0, 0.0), 0.0)
+    w.pose, w.target = (0.0, 0.0, 0.9), Target("door", (0.0, 0.0), 1.0, door=site)
+    b.put(perception=scene(0.5))
+    leaf = WaitDoorOpen(timeout=5.0, opened_by=0.3)
+    assert tick(leaf) == Status.RUNNING
+    b.put(perception=scene(1.5), time=1.0)
+    assert tick(leaf) == Status.SUCCESS
+    # Without the target it measures straight ahead, where the wall's end stays: no opening.
+    w.target = None
+    b.put(perception=scene(0.5), time=2.0)
+    leaf2 = WaitDoorOpen(name="plain", timeout=5.0, opened_by=0.3)
+    assert tick(leaf2) == Status.RUNNING
+    b.put(perception=scene(1.5), time=3.0)
+    assert tick(leaf2) == Status.RUNNING

@@ -7,6 +7,9 @@ so the tree can move on (and the solver marks the place a dead end).
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from py_trees.common import Status
 
 from mazebt.bt import keys
@@ -35,12 +38,14 @@ class WaitDoorOpen(Leaf):
     """Stand still until the way ahead opens; FAILURE after ``timeout`` seconds.
 
     The door counts as open when the decision point ahead is no longer a dead end (or the front
-    is open), or when the free distance straight ahead has grown by ``opened_by`` since the wait
-    began (a door that opens onto another dead end or a bend).
+    is open), or when the free distance toward the door has grown by ``opened_by`` since the wait
+    began (a door that opens onto another dead end or a bend). Toward the door is the door
+    candidate's facing when the frontier solver targets one (a robot held short of turning
+    square to the door still sees it open), else straight ahead.
     """
 
     TYPE = "wait_door_open"
-    READS = (keys.PERCEPTION, keys.TIME)
+    READS = (keys.PERCEPTION, keys.TIME, keys.TARGET, keys.POSE)
     WRITES = (keys.COMMAND,)
     PARAMS = (Param("timeout", float, 8.0, "seconds to wait before giving up", minimum=0.0),
               Param("opened_by", float, 0.3, "growth of the free distance ahead that means the "
@@ -56,7 +61,14 @@ class WaitDoorOpen(Leaf):
         perception = self.get("perception")
         if perception is None or perception.points is None:
             return None
-        return front_distance(perception.points, self.p.half_width)
+        pts = perception.points
+        target, pose = self.get("target"), self.get("pose")
+        if target is not None and target.door is not None and pose is not None:
+            # The points turned so that the door's direction is the x axis.
+            b = target.door.facing_rad - pose[2]
+            c, s = math.cos(b), math.sin(b)
+            pts = np.column_stack((c * pts[:, 0] + s * pts[:, 1], -s * pts[:, 0] + c * pts[:, 1]))
+        return front_distance(pts, self.p.half_width)
 
     def update(self) -> Status:
         self.set("command", STOP)
