@@ -184,3 +184,27 @@ def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows()
     assert leaf.feedback_message.startswith("stuck")
     cmd = w.c.command
     assert cmd.vy < -0.05 and math.hypot(cmd.vx, cmd.vy) == pytest.approx(0.1)
+
+
+def test_held_short_of_a_door_candidate_it_asks_from_where_it_stands():
+    g = JunctionGraph()
+    g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+
+    def run(pose, seconds=1.5):
+        w = World(_closed_corridor(), pose=pose, graph=g)
+        leaf = Explore(door_reach_m=0.5, door_hold_s=1.0)
+        out = []
+        for k in range(int(seconds * 10) + 1):   # the guard holds the base: the pose stays
+            w.put(time=0.1 * k)
+            out.append(tick(leaf))
+            if out[-1] == Status.SUCCESS:
+                break
+        return out, w
+
+    out, w = run((1.25, 0.1, 0.3))               # 0.36 m short, door 0.3 rad off the heading
+    assert out[:10] == [Status.RUNNING] * 10 and out[-1] == Status.SUCCESS
+    assert w.c.command == STOP
+    out, _ = run((0.7, 0.0, 0.0))                # farther than door_reach_m: keeps driving
+    assert Status.SUCCESS not in out
+    out, _ = run((1.25, 0.1, 2.5))               # the door behind the robot: not in view
+    assert Status.SUCCESS not in out

@@ -60,6 +60,10 @@ class Explore(Leaf):
               minimum=0.0),
         Param("face_blocked", float, 0.7, "where the safety guard stops the turn, this heading "
               "error still counts as facing the door [rad]", minimum=0.0),
+        Param("door_reach_m", float, 0.5, "held this close to a door candidate's stand point "
+              "(within the course's 1.3 m of the door) the robot asks from where it is [m]",
+              minimum=0.0),
+        Param("door_hold_s", float, 1.0, "... once held still this long [s]", minimum=0.0),
         Param("unturned_s", float, 3.0, "after a turn on the spot is held for half a second, "
               "drive on this long without facing the way [s]", minimum=0.0),
         Param("unturned_speed", float, 0.2, "speed while not facing the way [m/s]", minimum=0.0),
@@ -95,6 +99,7 @@ class Explore(Leaf):
         self._spot_stalled = 0
         self._unturned_until = -math.inf
         self._escape_until = -math.inf
+        self._held: tuple[float, tuple] | None = None   # (since, pose) while not moving
 
     def update(self) -> Status:
         grid, pose = self.get("occupancy"), self.get("pose")
@@ -153,6 +158,14 @@ class Explore(Leaf):
         cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
                                 self._plan.clearance)
         self._watch_turn(now, pose, cmd)
+        held = self._held_for(now, pose)
+        if target.kind == "door" and left < self.p.door_reach_m and held >= self.p.door_hold_s \
+                and abs(math.remainder(target.door.facing_rad - pose[2], math.tau)) < math.pi / 2:
+            # The guard keeps the body from the stand point (a narrow dead end): near enough to
+            # ask, with the door in view.
+            self.set("command", STOP)
+            self.feedback_message = f"near door candidate {target.door.node}, held"
+            return Status.SUCCESS
         if target.kind == "door" and left < motion.path.goal_tolerance:
             err = math.remainder(target.door.facing_rad - pose[2], math.tau)
             turning = self._last_heading is None or \
@@ -217,6 +230,13 @@ class Explore(Leaf):
         if self._spot_stalled >= 5:
             self._unturned_until = now + self.p.unturned_s
             self._spot_stalled = 0
+
+    def _held_for(self, now: float, pose) -> float:
+        """How long the base has stood still (within 2 cm and 0.05 rad)."""
+        if self._held is None or math.dist(pose[:2], self._held[1][:2]) > 0.02 or \
+                abs(math.remainder(pose[2] - self._held[1][2], math.tau)) > 0.05:
+            self._held = (now, pose)
+        return now - self._held[0]
 
     def _stuck(self, now: float, pose) -> bool:
         """True once the base has made no progress (5 cm or 0.1 rad) for ``stuck_s``."""
