@@ -111,3 +111,31 @@ def test_bad_config_is_a_user_error(tmp_path: Path):
     bad.write_text(src.read_text().replace("clearance_pref_m: 0.40", "clearance_pref_m: 0.1"))
     with pytest.raises(UserError, match="clearance_pref_m"):
         load_frontier_config(bad)
+
+
+def test_block_classes_and_clearance_match_a_plain_reduction():
+    # The planner reduces 2 x 2 blocks with strided min/max, which relies on the class order;
+    # compare with the obvious per-block rule on a random grid.
+    from mazebt.solving.frontier import _planning_cells
+    from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN
+    from scipy import ndimage
+
+    assert UNKNOWN < FREE < OCCUPIED
+    g = grid(3.0)
+    paint(g, -1.0, -1.0, 1.0, 1.0, FREE_L)
+    rng = np.random.default_rng(3)
+    iy0, iy1, ix0, ix1 = g.bounds
+    g.log_odds[iy0:iy1, ix0:ix1] = rng.choice([0.0, FREE_L, OCC_L], size=(iy1 - iy0, ix1 - ix0),
+                                              p=[0.3, 0.6, 0.1])
+    cfg = dataclasses.replace(load_frontier_config(), max_hole_cells=0)
+    win = g.window(margin=4)
+    cls, clearance, _ = _planning_cells(g, win, cfg)
+    fine = g.classes(win)
+    clear = ndimage.distance_transform_edt(fine != OCCUPIED) * g.cell_m
+    for r in range(cls.shape[0]):
+        for c in range(cls.shape[1]):
+            block = fine[2 * r:2 * r + 2, 2 * c:2 * c + 2]
+            want = OCCUPIED if (block == OCCUPIED).any() else \
+                FREE if (block == FREE).all() else UNKNOWN
+            assert cls[r, c] == want
+            assert clearance[r, c] == clear[2 * r:2 * r + 2, 2 * c:2 * c + 2].min()

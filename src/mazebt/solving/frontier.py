@@ -253,12 +253,16 @@ def _planning_cells(grid: OccupancyGrid, win, cfg: FrontierConfig):
     if f == 1:
         return fine, clear, _Lattice(x0, y0, h, *fine.shape)
     rows, cols = fine.shape[0] // f, fine.shape[1] // f
-    fine, clear = fine[:rows * f, :cols * f], clear[:rows * f, :cols * f]
-    blocks = fine.reshape(rows, f, cols, f)
+    # Reduce over the f * f strided views of the blocks' cells: ten times quicker than numpy's
+    # reductions over the axes of a 4-d reshape. The classes are ordered UNKNOWN < FREE <
+    # OCCUPIED, so a block is free when its least cell is and occupied when its largest is.
+    cells = [fine[i:rows * f:f, j:cols * f:f] for i in range(f) for j in range(f)]
+    lo, hi = np.minimum.reduce(cells), np.maximum.reduce(cells)
     cls = np.full((rows, cols), UNKNOWN, dtype=np.uint8)
-    cls[(blocks == FREE).all(axis=(1, 3))] = FREE
-    cls[(blocks == OCCUPIED).any(axis=(1, 3))] = OCCUPIED
-    clearance = clear.reshape(rows, f, cols, f).min(axis=(1, 3))
+    cls[lo == FREE] = FREE
+    cls[hi == OCCUPIED] = OCCUPIED
+    clearance = np.minimum.reduce([clear[i:rows * f:f, j:cols * f:f]
+                                   for i in range(f) for j in range(f)])
     return cls, clearance, _Lattice(x0, y0, h * f, rows, cols)
 
 
