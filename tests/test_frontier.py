@@ -139,3 +139,20 @@ def test_block_classes_and_clearance_match_a_plain_reduction():
                 FREE if (block == FREE).all() else UNKNOWN
             assert cls[r, c] == want
             assert clearance[r, c] == clear[2 * r:2 * r + 2, 2 * c:2 * c + 2].min()
+
+
+def test_a_door_onto_known_space_comes_after_one_onto_the_unknown():
+    # Two dead ends east and west, the same way off; behind the west one the laser has seen.
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 0.6)
+    paint(g, -2.05, -0.3, -2.0, 0.3, OCC_L)
+    paint(g, 2.0, -0.3, 2.05, 0.3, OCC_L)
+    paint(g, -3.2, -0.5, -2.05, 0.5, FREE_L)          # known free beyond the west end wall
+    paint(g, -3.25, -0.55, -3.2, 0.55, OCC_L)
+    west, east = DoorSite("w", (-1.6, 0.0), math.pi), DoorSite("e", (1.65, 0.0), 0.0)
+    cfg = load_frontier_config()
+    p = plan(g, (-0.1, 0.0), 0.0, doors=(west, east), config=cfg)
+    assert p.target.kind == "door" and p.target.door is east
+    # Without the known-space term the nearer (west) door would be first.
+    flat = dataclasses.replace(cfg, door_known_cost_m=0.0)
+    assert plan(g, (-0.1, 0.0), math.pi, doors=(west, east), config=flat).target.door is west

@@ -15,8 +15,10 @@ open spaces. The solver plans on the occupancy grid (:mod:`mazebt.world_model.oc
 - Dijkstra from the robot's cell gives the path cost g(n) to every cell; a frontier group is worth
   ``g + heading_cost_m * |turn| / pi`` at its cheapest cell (turning round costs time), and the
   group the robot is already heading for gets ``keep_goal_m`` off (no dithering between equals);
-- a door candidate not yet tried competes at ``g + door_cost_m``: doors are tried when the
-  frontiers left are farther away than that, or when none is left.
+- a door candidate not yet tried competes at ``g + door_cost_m + door_known_cost_m * k``, k the
+  fraction of the strip behind its end wall the laser has already seen: a door is worth trying
+  when the frontiers left are farther away than that, or when none is left, and one that would
+  only open onto known space comes last.
 
 :func:`plan` is a pure function of the grid, the robot's position and the door candidates.
 """
@@ -53,13 +55,15 @@ class FrontierConfig:
     heading_cost_m: float
     keep_goal_m: float
     door_cost_m: float
+    door_known_cost_m: float
+    door_beyond_m: float
     start_search_m: float
     path_step_m: float
     avoid_m: float
 
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
-            "keep_goal_m", "door_cost_m", "start_search_m", "path_step_m", "avoid_m")
+            "keep_goal_m", "door_cost_m", "door_known_cost_m", "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -223,7 +227,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         cell = _nearest_reached(dist, lat, door.xy, radius=int(math.ceil(0.3 / lat.h)))
         if cell is None:
             continue
-        score = float(dist[cell]) + cfg.door_cost_m
+        score = float(dist[cell]) + cfg.door_cost_m + \
+            cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m)
         candidates.append((score, Target("door", door.xy, score, door=door), cell))
     if not candidates:
         return None
@@ -235,6 +240,31 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         clear = np.append(clear, clear[-1])
     length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
     return Plan(target, path, length, clear)
+
+
+def plan_to(grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, float],
+            config: FrontierConfig | None = None) -> Plan | None:
+    """The cheapest path (same costs as :func:`plan`) to the reachable cell nearest ``goal``
+    (within 0.5 m), as a plan whose target is that goal; None when none is reachable."""
+    cfg = config or load_frontier_config()
+    win = grid.window(margin=2 * cfg.coarsen)
+    if win is None:
+        return None
+    cls, clearance, lat = _planning_cells(grid, win, cfg)
+    trav = (cls == FREE) & (clearance >= cfg.clearance_min_m)
+    s_cell = _start_cell(lat, trav, start, cfg.start_search_m)
+    if s_cell is None:
+        return None
+    span = cfg.clearance_pref_m - cfg.clearance_min_m
+    factor = 1.0 + cfg.narrow_cost * np.clip((cfg.clearance_pref_m - clearance) / span, 0.0, 1.0)
+    dist, pred = _dijkstra(trav, factor, s_cell, lat.h)
+    cell = _nearest_reached(dist, lat, goal, radius=int(math.ceil(0.5 / lat.h)))
+    if cell is None:
+        return None
+    path, cells = _path(lat, pred, cell, cfg.path_step_m)
+    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
+    return Plan(Target("frontier", (float(goal[0]), float(goal[1])), float(dist[cell])), path,
+                length, clearance.ravel()[cells])
 
 
 def _planning_cells(grid: OccupancyGrid, win, cfg: FrontierConfig):
@@ -331,6 +361,28 @@ def _nearest_reached(dist: np.ndarray, lat: _Lattice, xy, radius: int) -> int | 
     yy, xx = np.nonzero(sub)
     k = int(np.argmin((yy + y0 - iy) ** 2 + (xx + x0 - ix) ** 2))
     return int((yy[k] + y0) * lat.cols + xx[k] + x0)
+
+
+def _known_beyond(cls: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float) -> float:
+    """The fraction of the cells behind a door candidate's end wall that the laser has seen.
+
+    The robot stands about 0.4 m before the end wall; the strip from 0.55 m to
+    ``0.55 + depth_m`` ahead of that place, 0.4 m wide, is what an opened door would show.
+    Where it is already known (seen from elsewhere, or walls), the door leads nowhere new.
+    """
+    c, s = math.cos(door.facing_rad), math.sin(door.facing_rad)
+    along = np.arange(0.55, 0.55 + depth_m + 1e-9, lat.h)
+    across = np.arange(-0.2, 0.2 + 1e-9, lat.h)
+    a, b = np.meshgrid(along, across)
+    x = door.xy[0] + c * a - s * b
+    y = door.xy[1] + s * a + c * b
+    ix = np.floor((x - lat.x0) / lat.h).astype(np.intp)
+    iy = np.floor((y - lat.y0) / lat.h).astype(np.intp)
+    inside = (ix >= 0) & (ix < lat.cols) & (iy >= 0) & (iy < lat.rows)
+    if not inside.any():
+        return 0.0
+    # Cells outside the window were never touched by a beam: unknown.
+    return float(np.count_nonzero(cls[iy[inside], ix[inside]] != UNKNOWN)) / a.size
 
 
 def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:

@@ -13,6 +13,9 @@ max_hole_cells: 12        # unknown islands up to this size (0.03 m^2) are gaps 
 heading_cost_m: 1.0       # turning round to reach a frontier costs this much extra [m]
 keep_goal_m: 1.0          # the frontier already aimed at gets this bonus: no dithering [m]
 door_cost_m: 6.0          # a door candidate competes with frontiers at this extra cost [m]
+door_known_cost_m: 20.0   # ... plus this times the fraction of the strip behind its end wall
+                          # already seen: a door onto known space leads nowhere new, try it last [m]
+door_beyond_m: 1.0        # depth of that strip [m]
 start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
 path_step_m: 0.20         # path points are about this far apart [m]
 avoid_m: 0.5              # a goal the robot got stuck on keeps frontiers this near out of the plan [m]
