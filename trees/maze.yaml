@@ -30,14 +30,15 @@ subtrees:
           - leaf: leave_exit
             name: DriveOut
       # With memory: once the gap is seen the skill runs on (through the mouth, where the gap is
-      # no longer framed) until it succeeds or fails itself.
+      # no longer framed) until it fails itself. It meets the gap square to the outline: driven
+      # at from the side, the exit area was crossed at a corner and the robot wandered outside.
       - sequence: {name: GoForTheWayOut, memory: true}
         children:
           - leaf: way_out_seen
             name: WayOutSeen
             params: {max_distance: 4.0}
-          - leaf: head_for_way_out
-            name: HeadForIt
+          - leaf: head_out_square
+            name: HeadOutSquare
       - sequence: {name: ExploreAndTryDoors, memory: true}
         children:
           - leaf: explore

@@ -1,0 +1,172 @@
+"""Leaving the maze square through the way out, so the whole body ends inside the exit area.
+
+The exit is an area just outside a gap in the maze's outline, about as deep as a metre and as
+wide as the gap. A robot that drives at the gap's mouth from the side crosses the area's corner
+diagonally and is never wholly inside it; the runs that did that wandered outside for minutes.
+The outline's walls run along the map axes, so ``head_out_square`` takes the side of the bounding
+box of the walls seen (the occupied cells of the occupancy grid) that is nearest the gap as the
+outline there, and drives a path that meets the gap at its middle square to that side and ends
+``out_m`` beyond it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from py_trees.common import Status
+
+from mazebt.bt import keys
+from mazebt.bt.leaf import Leaf, Param
+from mazebt.bt.registry import register
+from mazebt.motion.path import follow_path
+from mazebt.robot.messages import STOP
+from mazebt.solving.frontier import plan_to
+from mazebt.world_model.occupancy import OCCUPIED
+
+# The outward normals of the bounding box's sides: east, north, west, south.
+_SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
+
+
+def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float,
+                     max_gap_m: float = 2.0) -> np.ndarray | None:
+    """Two map points: ``in_m`` inside the gap's middle and ``out_m`` outside, square to the side
+    of the walls' bounding box nearest ``mouth`` (None without walls).
+
+    The gap's middle is the middle of the run of cells without walls, along that side's wall
+    line, that holds the mouth or is nearest it (at most ``max_gap_m`` either way).
+    """
+    win = grid.window(margin=0)
+    if win is None:
+        return None
+    occ = grid.classes(win) == OCCUPIED
+    if not occ.any():
+        return None
+    h = grid.cell_m
+    rows, cols = np.nonzero(occ.any(axis=1))[0], np.nonzero(occ.any(axis=0))[0]
+    x0 = grid.origin[0] + win[2] * h
+    y0 = grid.origin[1] + win[0] * h
+    # The wall lines: the centres of the outermost occupied cells.
+    east, west = x0 + (cols[-1] + 0.5) * h, x0 + (cols[0] + 0.5) * h
+    north, south = y0 + (rows[-1] + 0.5) * h, y0 + (rows[0] + 0.5) * h
+    gaps = (abs(east - mouth[0]), abs(north - mouth[1]), abs(mouth[0] - west),
+            abs(mouth[1] - south))
+    side = int(np.argmin(gaps))
+    nx, ny = _SIDES[side]
+    line = (east, north, west, south)[side]
+    along_x = side in (1, 3)        # the wall line runs along x on the north and south sides
+    # Cells of the wall band (one cell either side of the line), as a 1-d run along the side.
+    if along_x:
+        iy = int(math.floor((line - y0) / h))
+        band = occ[max(0, iy - 1):iy + 2, :].any(axis=0)
+        start, c0 = mouth[0], x0
+    else:
+        ix = int(math.floor((line - x0) / h))
+        band = occ[:, max(0, ix - 1):ix + 2].any(axis=1)
+        start, c0 = mouth[1], y0
+    i = int(math.floor((start - c0) / h))
+    mid = start
+    # Seen from the side the mouth's midpoint may fall on the wall beside the gap: take the
+    # nearest cell of the band without a wall (within max_gap_m / 2).
+    open_cells = np.flatnonzero(~band)
+    if open_cells.size:
+        j = int(open_cells[np.argmin(np.abs(open_cells - i))])
+        i = j if abs(j - i) * h <= max_gap_m / 2 else i
+    if 0 <= i < band.size and not band[i]:
+        reach = int(max_gap_m / h)
+        lo = i
+        while lo > 0 and i - lo < reach and not band[lo - 1]:
+            lo -= 1
+        hi = i
+        while hi < band.size - 1 and hi - i < reach and not band[hi + 1]:
+            hi += 1
+        mid = c0 + (lo + hi + 1) * h / 2
+    base = np.array([mid, line]) if along_x else np.array([line, mid])
+    n = np.array([nx, ny])
+    return np.vstack([base - in_m * n, base + out_m * n])
+
+
+@register
+class HeadOutSquare(Leaf):
+    """Drive through the way out square to the maze's outline and stop beyond it.
+
+    On entry it fixes the path from the gap the laser sees (``perception.way_out``) and the walls
+    of the occupancy grid; then it follows that path whether or not the gap stays framed (in the
+    mouth it is not). The path goes round the walls to a point ``in_m`` inside the gap (the
+    frontier planner's costs), then straight out. RUNNING on the way and while standing at the
+    end (the run ends there when the robot is inside the exit); FAILURE when there is no gap or
+    map to fix the path from, when the guard holds the base for ``stuck_s``, or after standing
+    at the end for ``settle_s`` (that was no exit: exploring takes over).
+    """
+
+    TYPE = "head_out_square"
+    READS = (keys.PERCEPTION, keys.POSE, keys.OCCUPANCY, keys.TIME, keys.ROBOT_CONFIG,
+             keys.MOTION_CONFIG)
+    WRITES = (keys.COMMAND,)
+    PARAMS = (
+        Param("in_m", float, 0.5, "the path meets the outline square from this far inside [m]",
+              minimum=0.0),
+        Param("out_m", float, 0.55, "and ends this far outside it: the middle of an exit area "
+              "about a metre deep [m]", minimum=0.0),
+        Param("speed", float, 0.45, "speed along the path [m/s]", minimum=0.0),
+        Param("stuck_s", float, 4.0, "no progress (5 cm or 0.1 rad) for this long on the way: "
+              "FAILURE, exploring takes over [s]", minimum=0.0),
+        Param("settle_s", float, 2.0, "standing at the end this long without the run ending: "
+              "FAILURE [s]", minimum=0.0),
+    )
+
+    def initialise(self) -> None:
+        self._path: np.ndarray | None = None
+        self._progress: tuple[float, tuple] | None = None
+        self._arrived: float | None = None
+        w, pose, grid = self.get("perception"), self.get("pose"), self.get("occupancy")
+        w = None if w is None else w.way_out
+        if w is None or pose is None or grid is None:
+            return
+        a = pose[2] + w.bearing_rad
+        mouth = (pose[0] + w.distance_m * math.cos(a), pose[1] + w.distance_m * math.sin(a))
+        path = square_exit_path(grid, mouth, self.p.in_m, self.p.out_m)
+        if path is None:
+            return
+        # Round the walls to the inner point (a straight line there can clip a wall end), then
+        # square through: projected straight onto the square part, the carrot would cut the
+        # corner at the gap's edge.
+        there = plan_to(grid, pose[:2], tuple(path[0]))
+        lead = np.asarray(pose[:2])[None, :] if there is None else there.path
+        self._path = np.vstack([lead, path])
+        self._progress = (self.get("time", 0.0), pose)
+
+    def update(self) -> Status:
+        pose, robot, motion = self.get("pose"), self.get("robot_config"), self.get("motion_config")
+        if self._path is None or pose is None or robot is None or motion is None:
+            self.set("command", STOP)
+            self.feedback_message = "no way out to head for"
+            return Status.FAILURE
+        now = self.get("time", 0.0)
+        moved = math.dist(pose[:2], self._progress[1][:2]) > 0.05 or \
+            abs(math.remainder(pose[2] - self._progress[1][2], math.tau)) > 0.1
+        if moved:
+            self._progress = (now, pose)
+        elif now - self._progress[0] >= self.p.stuck_s and self._arrived is None:
+            self.set("command", STOP)
+            self.feedback_message = "held on the way out"
+            return Status.FAILURE
+        params = dataclasses.replace(motion.path, speed=min(motion.path.speed, self.p.speed))
+        cmd, left = follow_path(pose, self._path, params, robot.limits.v_max,
+                                robot.limits.omega_max, robot.gains.get("k_z", 1.0))
+        if left < motion.path.goal_tolerance:
+            self._arrived = now if self._arrived is None else self._arrived
+            self.set("command", STOP)
+            if now - self._arrived >= self.p.settle_s:
+                self.feedback_message = "at the end of the way out, and still in the run"
+                return Status.FAILURE
+            self.feedback_message = "beyond the outline"
+            return Status.RUNNING
+        self.set("command", cmd)
+        self.feedback_message = f"out square, {left:.2f} m to go"
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            self.set("command", STOP)
