@@ -98,12 +98,16 @@ def test_held_on_the_way_fails():
     pose = (-0.5, 0.2, 0.0)
     w = World(_box_with_gap(), pose)
     w.put(perception=_seen_gap(pose, (0.6, 1.5)))
-    leaf = HeadOutSquare(stuck_s=2.0)
+    leaf = HeadOutSquare(stuck_s=2.0, retry_s=10.0)
     assert tick(leaf) == Status.RUNNING
     w.put(time=1.0)
     assert tick(leaf) == Status.RUNNING          # the guard holds it: pose unchanged
     w.put(time=2.5)
     assert tick(leaf) == Status.FAILURE and w.c.command == STOP
+    w.put(time=5.0)                              # re-entered soon after: fails at once
+    assert tick(leaf) == Status.FAILURE
+    w.put(time=13.0)                             # later it tries again
+    assert tick(leaf) == Status.RUNNING
 
 
 def test_the_way_to_the_gap_goes_round_a_wall_in_between():

@@ -96,7 +96,8 @@ class HeadOutSquare(Leaf):
     mouth it is not). The path goes round the walls to a point ``in_m`` inside the gap (the
     frontier planner's costs), then straight out. RUNNING on the way and while standing at the
     end (the run ends there when the robot is inside the exit); FAILURE when there is no gap or
-    map to fix the path from, when the guard holds the base for ``stuck_s``, or after standing
+    map to fix the path from, when the guard holds the base for ``stuck_s`` (and then at once for
+    ``retry_s``, while exploring moves the robot), or after standing
     at the end for ``settle_s`` (that was no exit: exploring takes over).
     """
 
@@ -112,9 +113,17 @@ class HeadOutSquare(Leaf):
         Param("speed", float, 0.45, "speed along the path [m/s]", minimum=0.0),
         Param("stuck_s", float, 4.0, "no progress (5 cm or 0.1 rad) for this long on the way: "
               "FAILURE, exploring takes over [s]", minimum=0.0),
+        Param("retry_s", float, 10.0, "after that, FAILURE at once for this long [s]",
+              minimum=0.0),
         Param("settle_s", float, 2.0, "standing at the end this long without the run ending: "
               "FAILURE [s]", minimum=0.0),
     )
+
+    def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
+        super().__init__(name, remap, **params)
+        # Kept across re-entries: after the guard held the base, exploring gets ``retry_s`` to
+        # move it (the gap stays in sight, so the tree would re-enter at once and stand again).
+        self._held_until = -math.inf
 
     def initialise(self) -> None:
         self._path: np.ndarray | None = None
@@ -139,17 +148,21 @@ class HeadOutSquare(Leaf):
 
     def update(self) -> Status:
         pose, robot, motion = self.get("pose"), self.get("robot_config"), self.get("motion_config")
+        now = self.get("time", 0.0)
+        if now < self._held_until:
+            self.feedback_message = "held on the way out lately: exploring moves the robot first"
+            return Status.FAILURE
         if self._path is None or pose is None or robot is None or motion is None:
             self.set("command", STOP)
             self.feedback_message = "no way out to head for"
             return Status.FAILURE
-        now = self.get("time", 0.0)
         moved = math.dist(pose[:2], self._progress[1][:2]) > 0.05 or \
             abs(math.remainder(pose[2] - self._progress[1][2], math.tau)) > 0.1
         if moved:
             self._progress = (now, pose)
         elif now - self._progress[0] >= self.p.stuck_s and self._arrived is None:
             self.set("command", STOP)
+            self._held_until = now + self.p.retry_s
             self.feedback_message = "held on the way out"
             return Status.FAILURE
         params = dataclasses.replace(motion.path, speed=min(motion.path.speed, self.p.speed))
