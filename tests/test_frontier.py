@@ -111,3 +111,48 @@ def test_bad_config_is_a_user_error(tmp_path: Path):
     bad.write_text(src.read_text().replace("clearance_pref_m: 0.40", "clearance_pref_m: 0.1"))
     with pytest.raises(UserError, match="clearance_pref_m"):
         load_frontier_config(bad)
+
+
+def test_block_classes_and_clearance_match_a_plain_reduction():
+    # The planner reduces 2 x 2 blocks with strided min/max, which relies on the class order;
+    # compare with the obvious per-block rule on a random grid.
+    from mazebt.solving.frontier import _planning_cells
+    from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN
+    from scipy import ndimage
+
+    assert UNKNOWN < FREE < OCCUPIED
+    g = grid(3.0)
+    paint(g, -1.0, -1.0, 1.0, 1.0, FREE_L)
+    rng = np.random.default_rng(3)
+    iy0, iy1, ix0, ix1 = g.bounds
+    g.log_odds[iy0:iy1, ix0:ix1] = rng.choice([0.0, FREE_L, OCC_L], size=(iy1 - iy0, ix1 - ix0),
+                                              p=[0.3, 0.6, 0.1])
+    cfg = dataclasses.replace(load_frontier_config(), max_hole_cells=0)
+    win = g.window(margin=4)
+    cls, clearance, _ = _planning_cells(g, win, cfg)
+    fine = g.classes(win)
+    clear = ndimage.distance_transform_edt(fine != OCCUPIED) * g.cell_m
+    for r in range(cls.shape[0]):
+        for c in range(cls.shape[1]):
+            block = fine[2 * r:2 * r + 2, 2 * c:2 * c + 2]
+            want = OCCUPIED if (block == OCCUPIED).any() else \
+                FREE if (block == FREE).all() else UNKNOWN
+            assert cls[r, c] == want
+            assert clearance[r, c] == clear[2 * r:2 * r + 2, 2 * c:2 * c + 2].min()
+
+
+def test_a_door_onto_known_space_comes_after_one_onto_the_unknown():
+    # Two dead ends east and west, the same way off; behind the west one the laser has seen.
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 0.6)
+    paint(g, -2.05, -0.3, -2.0, 0.3, OCC_L)
+    paint(g, 2.0, -0.3, 2.05, 0.3, OCC_L)
+    paint(g, -3.2, -0.5, -2.05, 0.5, FREE_L)          # known free beyond the west end wall
+    paint(g, -3.25, -0.55, -3.2, 0.55, OCC_L)
+    west, east = DoorSite("w", (-1.6, 0.0), math.pi), DoorSite("e", (1.65, 0.0), 0.0)
+    cfg = load_frontier_config()
+    p = plan(g, (-0.1, 0.0), 0.0, doors=(west, east), config=cfg)
+    assert p.target.kind == "door" and p.target.door is east
+    # Without the known-space term the nearer (west) door would be first.
+    flat = dataclasses.replace(cfg, door_known_cost_m=0.0)
+    assert plan(g, (-0.1, 0.0), math.pi, doors=(west, east), config=flat).target.door is west
