@@ -393,3 +393,33 @@ def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
                                                                             median_beams=1)))
     tick(SafetyGuard(name="raw", memory_m=0.0))
     assert b.command_safe.vx < 0.1          # the same scan, raw: held
+
+
+def test_safety_guard_holds_the_translation_while_a_reversed_turn_still_swings_the_old_way():
+    """Turning left at 1.2 rad/s, the task asks for full speed and a right turn: the base keeps
+    turning left for a moment, which swings the front-left corner into the wall tip there."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    tip = np.array([0.25, 0.21])
+    bearing = math.atan2(tip[1], tip[0])
+
+    def fn(a):
+        return np.where(np.abs(a - bearing) < 0.004, float(np.hypot(*tip)), np.inf)
+
+    def run(omega_now):
+        b = Board()
+        guard = SafetyGuard(name=f"g{omega_now}", memory_m=0.0)
+        b.put(scan=scan_from_points(fn), odometry=Odometry(0.0, 0.0, 0.0, 0.0),
+              command=BaseReference(0.0, 0.0, 0.0))
+        tick(guard)
+        b.put(odometry=Odometry(0.0, 0.0, 0.1 * omega_now, 0.1),
+              command=BaseReference(0.5, 0.0, -1.2))
+        tick(guard)
+        return b.command_safe
+
+    steady = run(-1.2)                  # already turning right: the corner clears the tip
+    reversed_ = run(1.2)
+    assert steady.vx > 0.45
+    assert reversed_.vx <= 0.5 * steady.vx + 1e-9 and reversed_.omega == pytest.approx(steady.omega)

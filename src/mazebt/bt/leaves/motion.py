@@ -17,7 +17,7 @@ from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.corridor import follow_corridor, front_distance
 from mazebt.motion.safety import (PointMemory, SeenSpace, drop_blind_translation, median_points,
-                                  safe_reference, scan_points)
+                                  safe_reference, scan_points, sweeps_clear)
 from mazebt.motion.turn import TurnTracker, turn_path
 from mazebt.robot.messages import STOP, BaseReference
 from mazebt.vision.perception import JunctionKind, Opening
@@ -404,11 +404,14 @@ class SafetyGuard(Leaf):
         # else.
         points = median_points(scan.ranges, scan.angles, scan.valid,
                                int(motion.safety.median_beams), motion.safety.median_keep_m)
+        omega_now = None
         if odom is not None:
             if self._last_odom is not None:
                 last = self._last_odom
                 self._motion += math.hypot(odom.x - last.x, odom.y - last.y) + \
                     TURN_M_PER_RAD * abs(wrap_angle(odom.a - last.a))
+                if odom.stamp > last.stamp:
+                    omega_now = wrap_angle(odom.a - last.a) / (odom.stamp - last.stamp)
             self._last_odom = odom
             clock = self._motion
             if self.p.memory_s:
@@ -432,6 +435,19 @@ class SafetyGuard(Leaf):
                 else:
                     cmd = BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
+        if omega_now is not None and abs(omega_now - safe.omega) > 0.3 and \
+                (safe.vx or safe.vy):
+            # The base reaches a new turn rate only at its angular acceleration limit: a turn
+            # reversed at speed keeps swinging the old way for a while (gen_maze_3 drove a front
+            # corner into a wall's tip so). The translation must also be safe with the turn as
+            # it is now.
+            scales = (1.0, 0.5, 0.25)
+            ok = sweeps_clear([BaseReference(f * safe.vx, f * safe.vy, omega_now) for f in scales],
+                              points, robot.footprint, motion.safety)
+            f = next((f for f, clear in zip(scales, ok) if clear), 0.0)
+            if f < 1.0:
+                safe = BaseReference(f * safe.vx, f * safe.vy, safe.omega)
+                k = min(k, f)
         self.set("command_safe", safe)
         self.set("guard_points", points)
         self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
