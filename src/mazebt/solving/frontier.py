@@ -183,18 +183,11 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         The plan, or None when no frontier and no door candidate can be reached.
     """
     cfg = config or load_frontier_config()
-    win = grid.window(margin=2 * cfg.coarsen)
-    if win is None:
+    costs = _path_costs(grid, start, cfg)
+    if costs is None:
         return None
-    cls, clearance, lat = _planning_cells(grid, win, cfg)
-    trav = (cls == FREE) & (clearance >= cfg.clearance_min_m)
+    cls, clearance, trav, lat, dist, pred = costs
     rows, cols = lat.rows, lat.cols
-    s_cell = _start_cell(lat, trav, start, cfg.start_search_m)
-    if s_cell is None:
-        return None
-    span = cfg.clearance_pref_m - cfg.clearance_min_m
-    factor = 1.0 + cfg.narrow_cost * np.clip((cfg.clearance_pref_m - clearance) / span, 0.0, 1.0)
-    dist, pred = _dijkstra(trav, factor, s_cell, lat.h)  # flat, per cell
 
     candidates: list[tuple[float, Target, int]] = []
     near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
@@ -247,6 +240,23 @@ def plan_to(grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, 
     """The cheapest path (same costs as :func:`plan`) to the reachable cell nearest ``goal``
     (within 0.5 m), as a plan whose target is that goal; None when none is reachable."""
     cfg = config or load_frontier_config()
+    costs = _path_costs(grid, start, cfg)
+    if costs is None:
+        return None
+    cls, clearance, trav, lat, dist, pred = costs
+    cell = _nearest_reached(dist, lat, goal, radius=int(math.ceil(0.5 / lat.h)))
+    if cell is None:
+        return None
+    path, cells = _path(lat, pred, cell, cfg.path_step_m)
+    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
+    return Plan(Target("frontier", (float(goal[0]), float(goal[1])), float(dist[cell])), path,
+                length, clearance.ravel()[cells])
+
+
+def _path_costs(grid: OccupancyGrid, start, cfg: FrontierConfig):
+    """The planning lattice and the path costs from ``start`` over it: ``(classes, clearance,
+    traversable, lattice, dist, pred)`` (dist and pred flat, per cell), or None when the grid
+    is empty or no traversable cell is near the start."""
     win = grid.window(margin=2 * cfg.coarsen)
     if win is None:
         return None
@@ -258,13 +268,7 @@ def plan_to(grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, 
     span = cfg.clearance_pref_m - cfg.clearance_min_m
     factor = 1.0 + cfg.narrow_cost * np.clip((cfg.clearance_pref_m - clearance) / span, 0.0, 1.0)
     dist, pred = _dijkstra(trav, factor, s_cell, lat.h)
-    cell = _nearest_reached(dist, lat, goal, radius=int(math.ceil(0.5 / lat.h)))
-    if cell is None:
-        return None
-    path, cells = _path(lat, pred, cell, cfg.path_step_m)
-    length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
-    return Plan(Target("frontier", (float(goal[0]), float(goal[1])), float(dist[cell])), path,
-                length, clearance.ravel()[cells])
+    return cls, clearance, trav, lat, dist, pred
 
 
 def _planning_cells(grid: OccupancyGrid, win, cfg: FrontierConfig):
