@@ -298,3 +298,18 @@ def test_memory_keeps_an_old_point_near_in_the_blind_cone_only():
     mem.update(0.0, near_pt, (0.0, 0.0, 0.0), fov)
     mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, 0.0), fov)
     assert len(mem.update(5.5, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)) == 0
+
+
+def test_old_blind_cone_points_are_thinned_to_one_per_square_the_newest():
+    fov = (-2.0, 2.0)
+    mem = PointMemory(seconds=1.0, stride=1, radius=1.2, keep_near=1.2, thin_m=0.02)
+    # The same wall point seen in ten scans (the robot dithering), 1 mm apart, then turned round.
+    for k in range(10):
+        mem.update(0.01 * k, np.array([[0.5 + 0.001 * k, 0.0]]), (0.0, 0.0, 0.0), fov)
+    got = mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)
+    assert len(got) == 1
+    np.testing.assert_allclose(got[0], [-0.509, 0.0], atol=1e-9)   # the newest copy
+    # A second wall square apart stays: thinning merges copies, not separate walls.
+    mem = PointMemory(seconds=1.0, stride=1, radius=1.2, keep_near=1.2, thin_m=0.02)
+    mem.update(0.0, np.array([[0.5, 0.0], [0.5, 0.1]]), (0.0, 0.0, 0.0), fov)
+    assert len(mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)) == 2

@@ -89,12 +89,15 @@ class PointMemory:
             robot in the blind cone [m]: nothing can see it again there, and it is what a turn
             would swing the rear into (a wall's tip 1 cm behind the rear face was forgotten
             after the robot had turned on the spot for a while, then hit by the next turn).
+        thin_m: of those old points, one per square of this side is kept (the newest), so
+            that a robot dithering in one place does not pile up copies of the same wall [m].
     """
 
     def __init__(self, seconds: float = 2.0, stride: int = 4, radius: float = 1.2,
-                 min_step: float = 0.0, keep_near: float = 0.0):
+                 min_step: float = 0.0, keep_near: float = 0.0, thin_m: float = 0.02):
         self.seconds = seconds
         self.keep_near = keep_near
+        self.thin_m = thin_m
         self.stride = stride
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
         self.min_step = min_step
@@ -120,7 +123,14 @@ class PointMemory:
             bx, by = c * dx + s * dy, -s * dx + c * dy
             near = bx * bx + by * by < self.keep_near * self.keep_near
             bearing = np.arctan2(by[near], bx[near])
-            fresh[old[near][(bearing < fov[0]) | (bearing > fov[1])]] = True
+            keep = old[near][(bearing < fov[0]) | (bearing > fov[1])]
+            if len(keep) > 1 and self.thin_m > 0.0:
+                cx = np.floor(self._buf[0, lo + keep] / self.thin_m).astype(np.int64)
+                cy = np.floor(self._buf[1, lo + keep] / self.thin_m).astype(np.int64)
+                # Newest first, so that unique's first occurrence is the newest per square.
+                _, first = np.unique(((cx << 32) ^ (cy & 0xFFFFFFFF))[::-1], return_index=True)
+                keep = keep[::-1][first]
+            fresh[keep] = True
         first = int(fresh.argmax())
         if not fresh[first]:
             self._lo = self._hi = 0
