@@ -46,6 +46,7 @@ class SafetyParams:
     blind_bearing: float
     median_beams: float
     median_keep_m: float
+    turn_rate_gap: float
 
 
 @dataclass(frozen=True)

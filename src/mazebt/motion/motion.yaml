@@ -46,3 +46,6 @@ safety:
                           # corridor and froze it
   median_keep_m: 0.06     # ... but a return nearer than its median by more than this (3 sigma of
                           # the worst noise) is an edge, a wall's tip: it is checked as it is
+  turn_rate_gap: 0.3      # a command this far off the measured turn rate [rad/s] also has its
+                          # translation checked at the present rate (the base turns on at its
+                          # acceleration limit; scaled by 1, 1/2, 1/4 or stopped)

@@ -436,8 +436,8 @@ class SafetyGuard(Leaf):
                 else:
                     cmd = BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)
         safe, k = safe_reference(cmd, points, robot.footprint, motion.safety)
-        if omega_now is not None and abs(omega_now - safe.omega) > 0.3 and \
-                (safe.vx or safe.vy):
+        gap = motion.safety.turn_rate_gap
+        if omega_now is not None and abs(omega_now - safe.omega) > gap and (safe.vx or safe.vy):
             # The base reaches a new turn rate only at its angular acceleration limit: a turn
             # reversed at speed keeps swinging the old way for a while (gen_maze_3 drove a front
             # corner into a wall's tip so). The translation must also be safe with the turn as
