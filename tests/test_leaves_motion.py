@@ -383,7 +383,8 @@ def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
 
     rng = np.random.default_rng(2)
     clean = scan_corridor(0.5)
-    noisy = dataclasses.replace(clean, ranges=clean.ranges + rng.normal(0.0, 0.02, clean.ranges.size))
+    noise = rng.normal(0.0, 0.02, clean.ranges.size)
+    noisy = dataclasses.replace(clean, ranges=clean.ranges + noise)
     b = Board()
     b.put(scan=noisy, command=BaseReference(0.4, 0.0, 0.0))
     tick(SafetyGuard(memory_m=0.0))
