@@ -7,9 +7,6 @@ so the tree can move on (and the solver marks the place a dead end).
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 from py_trees.common import Status
 
 from mazebt.bt import keys
@@ -18,6 +15,7 @@ from mazebt.bt.registry import register
 from mazebt.motion.corridor import front_distance
 from mazebt.robot.messages import STOP
 from mazebt.vision.perception import JunctionKind, Opening
+from mazebt.world_model.frames import transform_points
 
 
 @register
@@ -64,10 +62,8 @@ class WaitDoorOpen(Leaf):
         pts = perception.points
         target, pose = self.get("target"), self.get("pose")
         if target is not None and target.door is not None and pose is not None:
-            # The points turned so that the door's direction is the x axis.
-            b = target.door.facing_rad - pose[2]
-            c, s = math.cos(b), math.sin(b)
-            pts = np.column_stack((c * pts[:, 0] + s * pts[:, 1], -s * pts[:, 0] + c * pts[:, 1]))
+            # The points in the frame turned so that the door's direction is its x axis.
+            pts = transform_points((0.0, 0.0, pose[2] - target.door.facing_rad), pts)
         return front_distance(pts, self.p.half_width)
 
     def update(self) -> Status:

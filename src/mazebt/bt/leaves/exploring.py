@@ -18,6 +18,7 @@ from py_trees.common import Status
 
 from mazebt.bt import keys
 from mazebt.bt.leaf import REQUIRED, Leaf, Param
+from mazebt.bt.leaves.stillness import Stillness
 from mazebt.bt.registry import register
 from mazebt.motion.path import follow_path
 from mazebt.motion.safety import sweeps_clear
@@ -92,14 +93,14 @@ class Explore(Leaf):
     def initialise(self) -> None:
         self._plan: Plan | None = None
         self._planned_at = -math.inf
-        self._progress: tuple[float, tuple] | None = None   # (time, pose) of the last progress
+        self._progress = Stillness(0.05, 0.1)
         self._last_heading: float | None = None
         self._turn_stalled = 0
         self._turn_heading: float | None = None
         self._spot_stalled = 0
         self._unturned_until = -math.inf
         self._escape_until = -math.inf
-        self._held: tuple[float, tuple] | None = None   # (since, pose) while not moving
+        self._held = Stillness(0.02, 0.05)
 
     def update(self) -> Status:
         grid, pose = self.get("occupancy"), self.get("pose")
@@ -158,7 +159,7 @@ class Explore(Leaf):
         cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
                                 self._plan.clearance)
         self._watch_turn(now, pose, cmd)
-        held = self._held_for(now, pose)
+        held = self._held.update(now, pose) or 0.0
         if target.kind == "door" and left < self.p.door_reach_m and held >= self.p.door_hold_s \
                 and abs(math.remainder(target.door.facing_rad - pose[2], math.tau)) < math.pi / 2:
             # The guard keeps the body from the stand point (a narrow dead end): near enough to
@@ -231,21 +232,11 @@ class Explore(Leaf):
             self._unturned_until = now + self.p.unturned_s
             self._spot_stalled = 0
 
-    def _held_for(self, now: float, pose) -> float:
-        """How long the base has stood still (within 2 cm and 0.05 rad)."""
-        if self._held is None or math.dist(pose[:2], self._held[1][:2]) > 0.02 or \
-                abs(math.remainder(pose[2] - self._held[1][2], math.tau)) > 0.05:
-            self._held = (now, pose)
-        return now - self._held[0]
-
     def _stuck(self, now: float, pose) -> bool:
         """True once the base has made no progress (5 cm or 0.1 rad) for ``stuck_s``."""
-        if self._progress is None or math.dist(pose[:2], self._progress[1][:2]) > 0.05 or \
-                abs(math.remainder(pose[2] - self._progress[1][2], math.tau)) > 0.1:
-            self._progress = (now, pose)
-            return False
-        if now - self._progress[0] >= self.p.stuck_s:
-            self._progress = (now, pose)
+        still = self._progress.update(now, pose)
+        if still is not None and still >= self.p.stuck_s:
+            self._progress.restart(now, pose)
             return True
         return False
 

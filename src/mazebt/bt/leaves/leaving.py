@@ -19,6 +19,7 @@ from py_trees.common import Status
 
 from mazebt.bt import keys
 from mazebt.bt.leaf import Leaf, Param
+from mazebt.bt.leaves.stillness import Stillness
 from mazebt.bt.registry import register
 from mazebt.motion.path import follow_path
 from mazebt.robot.messages import STOP
@@ -127,7 +128,7 @@ class HeadOutSquare(Leaf):
 
     def initialise(self) -> None:
         self._path: np.ndarray | None = None
-        self._progress: tuple[float, tuple] | None = None
+        self._progress = Stillness(0.05, 0.1)
         self._arrived: float | None = None
         w, pose, grid = self.get("perception"), self.get("pose"), self.get("occupancy")
         w = None if w is None else w.way_out
@@ -144,7 +145,7 @@ class HeadOutSquare(Leaf):
         there = plan_to(grid, pose[:2], tuple(path[0]))
         lead = np.asarray(pose[:2])[None, :] if there is None else there.path
         self._path = np.vstack([lead, path])
-        self._progress = (self.get("time", 0.0), pose)
+        self._progress.restart(self.get("time", 0.0), pose)
 
     def update(self) -> Status:
         pose, robot, motion = self.get("pose"), self.get("robot_config"), self.get("motion_config")
@@ -156,11 +157,8 @@ class HeadOutSquare(Leaf):
             self.set("command", STOP)
             self.feedback_message = "no way out to head for"
             return Status.FAILURE
-        moved = math.dist(pose[:2], self._progress[1][:2]) > 0.05 or \
-            abs(math.remainder(pose[2] - self._progress[1][2], math.tau)) > 0.1
-        if moved:
-            self._progress = (now, pose)
-        elif now - self._progress[0] >= self.p.stuck_s and self._arrived is None:
+        still = self._progress.update(now, pose)
+        if still is not None and still >= self.p.stuck_s and self._arrived is None:
             self.set("command", STOP)
             self._held_until = now + self.p.retry_s
             self.feedback_message = "held on the way out"
