@@ -333,8 +333,7 @@ def test_safety_guard_memory_stays_bounded_while_the_robot_stands():
         b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, wall, 0.1 * k),
               odometry=Odometry(0.0, 0.0, 0.0, 0.1 * k), command=BaseReference(0, 0, 0))
         tick(guard)
-    mem = guard._memory
-    assert mem._hi - mem._lo <= 300               # one scan's points, not 300 scans' worth
+    assert len(guard._memory) <= 300              # one scan's points, not 300 scans' worth
 
 
 def test_head_for_way_out_commits_to_driving_through_the_mouth():

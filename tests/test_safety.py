@@ -82,7 +82,7 @@ def _memory_reference(scans, seconds, stride, radius, fov):
 @pytest.mark.parametrize("fov", [(-2.0, 2.0), (-1.0, 1.2)])
 def test_point_memory_returns_the_remembered_points_in_the_blind_cone(fov):
     rng = np.random.default_rng(7)
-    mem = PointMemory(seconds=0.35, stride=2, radius=1.2)
+    mem = PointMemory(seconds=0.35, stride=2, radius=1.2, thin_m=0.0)
     scans = []
     pose = np.array([0.0, 0.0, 0.0])
     for k in range(8):
@@ -298,6 +298,21 @@ def test_memory_keeps_an_old_point_near_in_the_blind_cone_only():
     mem.update(0.0, near_pt, (0.0, 0.0, 0.0), fov)
     mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, 0.0), fov)
     assert len(mem.update(5.5, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)) == 0
+
+
+def test_memory_of_a_wall_driven_along_holds_one_point_per_square():
+    fov = (-2.0, 2.0)
+    mem = PointMemory(seconds=2.0, stride=1, radius=1.2, thin_m=0.02)
+    wall_y = np.linspace(-1.0, 1.0, 400)         # a wall 0.6 m ahead, 5 mm between returns
+    for k in range(50):                           # driving 1 cm a scan along it
+        x = 0.01 * k
+        mem.update(0.01 * k, np.column_stack((np.full(400, 0.6), wall_y - x)), (0.0, x, 0.0), fov)
+    # 50 scans of 400 points, one wall 2.5 m long (the part within 1.2 m): one per 2 cm
+    assert len(mem) <= 2 * (1.5 / 0.02)
+    got = mem.update(1.0, np.empty((0, 2)), (0.0, 0.5, math.pi), fov)
+    assert len(got) > 0 and np.allclose(got[:, 0], -0.6, atol=0.02)
+    gaps = np.diff(np.sort(got[:, 1]))
+    assert gaps.max() <= 2 * math.sqrt(2) * 0.02 + 1e-9   # no gap a corner could slip into
 
 
 def test_old_blind_cone_points_are_thinned_to_one_per_square_the_newest():

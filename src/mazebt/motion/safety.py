@@ -79,6 +79,10 @@ class PointMemory:
     The "stamp" is whatever clock the caller ages points by: time, or (the safety guard) the
     motion so far, so that a robot held still keeps what it saw behind it.
 
+    The store holds one point per ``thin_m`` square, the newest seen there: consecutive scans
+    see the same walls, and unthinned the memory held some 5 500 points (4 200 handed to the
+    guard every tick) where a few hundred describe the same walls.
+
     Args:
         seconds: how long a point is remembered, in the stamp's units.
         stride: keep every stride-th point of a scan (the walls are sampled densely anyway).
@@ -89,8 +93,9 @@ class PointMemory:
             robot in the blind cone [m]: nothing can see it again there, and it is what a turn
             would swing the rear into (a wall's tip 1 cm behind the rear face was forgotten
             after the robot had turned on the spot for a while, then hit by the next turn).
-        thin_m: of those old points, one per square of this side is kept (the newest), so
-            that a robot dithering in one place does not pile up copies of the same wall [m].
+        thin_m: side of the squares the store keeps one point of (0: every point) [m]. Points
+            of a wall are then at most ``2 sqrt(2) thin_m`` apart, less than the guard's grown
+            footprint is wide at a corner, so no corner slips between them.
     """
 
     def __init__(self, seconds: float = 2.0, stride: int = 4, radius: float = 1.2,
@@ -102,88 +107,61 @@ class PointMemory:
         self.radius = radius  # farther points cannot reach the footprint within ``seconds``
         self.min_step = min_step
         self._last_kept = -math.inf
-        # Remembered points (odometry frame) of the kept scans, oldest first, with each point's
-        # scan stamp, in buffers: rows lo..hi hold them; a new scan goes at hi and old scans
-        # leave at lo, so nothing is concatenated per tick.
-        self._buf = np.zeros((3, 256))     # x, y, stamp
-        self._lo = self._hi = 0
+        # Remembered points (odometry frame) and the stamp each was last seen at.
+        self._x = self._y = self._t = np.zeros(0)
+
+    def __len__(self) -> int:
+        return len(self._x)
 
     def _forget(self, stamp: float, pose, fov: tuple[float, float]) -> None:
-        """Drop the points of scans older than ``seconds`` (keeping the order of the rest), but
-        those within ``keep_near`` of the robot's ``pose`` outside the field of view ``fov``."""
-        lo, hi = self._lo, self._hi
-        if hi == lo:
+        """Drop the points older than ``seconds``, but those within ``keep_near`` of the robot's
+        ``pose`` outside the field of view ``fov``."""
+        if not len(self._t):
             return
-        fresh = stamp - self._buf[2, lo:hi] <= self.seconds
-        if self.keep_near > 0.0 and not fresh.all():
+        fresh = stamp - self._t <= self.seconds
+        if fresh.all():
+            return
+        if self.keep_near > 0.0:
             old = np.flatnonzero(~fresh)
             x, y, a = pose
             c, s = math.cos(a), math.sin(a)
-            dx, dy = self._buf[0, lo + old] - x, self._buf[1, lo + old] - y
+            dx, dy = self._x[old] - x, self._y[old] - y
             bx, by = c * dx + s * dy, -s * dx + c * dy
             near = bx * bx + by * by < self.keep_near * self.keep_near
             bearing = np.arctan2(by[near], bx[near])
-            keep = old[near][(bearing < fov[0]) | (bearing > fov[1])]
-            if len(keep) > 1 and self.thin_m > 0.0:
-                cx = np.floor(self._buf[0, lo + keep] / self.thin_m).astype(np.int64)
-                cy = np.floor(self._buf[1, lo + keep] / self.thin_m).astype(np.int64)
-                # Newest first, so that unique's first occurrence is the newest per square.
-                _, first = np.unique(((cx << 32) ^ (cy & 0xFFFFFFFF))[::-1], return_index=True)
-                keep = keep[::-1][first]
-            fresh[keep] = True
-        first = int(fresh.argmax())
-        if not fresh[first]:
-            self._lo = self._hi = 0
-        elif fresh[first:].all():
-            self._lo = lo + first       # the usual case: the oldest scans leave
-        else:
-            kept = self._buf[:, lo:hi][:, fresh]
-            self._buf[:, lo:lo + kept.shape[1]] = kept
-            self._hi = lo + kept.shape[1]
+            fresh[old[near][(bearing < fov[0]) | (bearing > fov[1])]] = True
+        self._x, self._y, self._t = self._x[fresh], self._y[fresh], self._t[fresh]
 
-    def _room(self, m: int) -> None:
-        """Make room for ``m`` more points after the kept ones."""
-        lo, hi = self._lo, self._hi
-        if hi + m <= self._buf.shape[1]:
+    def _add(self, stamp: float, wx: np.ndarray, wy: np.ndarray) -> None:
+        """Store new points (odometry frame); in each ``thin_m`` square the newest stays."""
+        t_new = np.full(len(wx), stamp)
+        if self.thin_m <= 0.0:
+            self._x, self._y = np.concatenate((self._x, wx)), np.concatenate((self._y, wy))
+            self._t = np.concatenate((self._t, t_new))
             return
-        n = hi - lo
-        cap = self._buf.shape[1]
-        while n + m > cap // 2:
-            cap *= 2
-        buf = np.zeros((3, cap))
-        buf[:, :n] = self._buf[:, lo:hi]
-        self._buf, self._lo, self._hi = buf, 0, n
+        x = np.concatenate((wx, self._x))          # newest first: unique keeps the first
+        y = np.concatenate((wy, self._y))
+        t = np.concatenate((t_new, self._t))
+        if len(x) > 1:
+            cx = np.floor(x * (1.0 / self.thin_m)).astype(np.int64)
+            cy = np.floor(y * (1.0 / self.thin_m)).astype(np.int64)
+            _, first = np.unique((cx << 32) ^ (cy & 0xFFFFFFFF), return_index=True)
+            x, y, t = x[first], y[first], t[first]
+        self._x, self._y, self._t = x, y, t
 
     def update(self, stamp: float, points: np.ndarray, pose, fov: tuple[float, float] = (-2.0, 2.0)
                ) -> np.ndarray:
-        """Remember this scan's points (robot frame at ``pose``); return them plus the recent
-        points that now lie in the blind cone outside ``fov`` (inside it, this scan is what
-        counts: a door that opened is gone), all in the current robot frame.
+        """Remember this scan's points (robot frame at ``pose``); return them plus the
+        remembered points that now lie in the blind cone outside ``fov`` (inside it, this scan
+        is what counts: a door that opened is gone), all in the current robot frame.
 
         A remembered point ``w`` (odometry frame) is back in the robot frame at ``(x, y, a)`` as
         ``b = R(-a) (w - (x, y))``; it is returned when its bearing ``atan2(b_y, b_x)`` lies
         outside ``fov``."""
         x, y, a = pose
         c, s = math.cos(a), math.sin(a)
-        pts = points[:: self.stride]
-        qx, qy = pts[:, 0], pts[:, 1]
-        keep = qx * qx + qy * qy < self.radius * self.radius
-        qx, qy = qx[keep], qy[keep]
-        if stamp - self._last_kept < self.min_step:
-            qx, qy = qx[:0], qy[:0]      # nothing new to remember: the view has not moved
-        else:
-            self._last_kept = stamp
-        m = len(qx)
         self._forget(stamp, pose, fov)
-        self._room(m)
-        lo, hi = self._lo, self._hi
-        buf = self._buf
-        ox, oy = buf[0, lo:hi], buf[1, lo:hi]          # the scans before this one
-        dx, dy = ox - x, oy - y
-        buf[0, hi:hi + m] = x + c * qx - s * qy
-        buf[1, hi:hi + m] = y + s * qx + c * qy
-        buf[2, hi:hi + m] = stamp
-        self._hi = hi + m
+        dx, dy = self._x - x, self._y - y              # what the scans before this one saw
         bx = c * dx + s * dy
         by = -s * dx + c * dy
         if fov[0] <= -0.5 * math.pi and fov[1] >= 0.5 * math.pi:
@@ -194,6 +172,13 @@ class PointMemory:
         else:
             bearing = np.arctan2(by, bx)
             sel = np.flatnonzero((bearing < fov[0]) | (bearing > fov[1]))
+        if stamp - self._last_kept >= self.min_step:   # else the view has not moved
+            self._last_kept = stamp
+            pts = points[:: self.stride]
+            qx, qy = pts[:, 0], pts[:, 1]
+            keep = qx * qx + qy * qy < self.radius * self.radius
+            qx, qy = qx[keep], qy[keep]
+            self._add(stamp, x + c * qx - s * qy, y + s * qx + c * qy)
         n = len(points)
         out = np.empty((n + len(sel), 2))
         out[:n] = points

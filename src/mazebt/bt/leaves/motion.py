@@ -382,9 +382,8 @@ class SafetyGuard(Leaf):
                     "they are forgotten after this many seconds (a point's age is metres of "
                     "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0),
               Param("keep_near_m", float, 1.2, "a remembered point this close in the blind cone "
-                    "is kept whatever its age, one per 2 cm square: a robot that moved 0.53 m "
-                    "away and back had forgotten a wall's tip behind it (0 keeps nothing past "
-                    "its age) [m]", minimum=0.0))
+                    "is kept whatever its age: a robot that moved 0.53 m away and back had "
+                    "forgotten a wall's tip behind it (0 keeps nothing past its age) [m]", minimum=0.0))
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
         super().__init__(name, remap, **params)
