@@ -73,3 +73,42 @@ def test_fold():
     w = math.pi / 2
     assert math.isclose(fold(math.radians(80), w), math.radians(-10))
     assert math.isclose(fold(math.radians(-50), w), math.radians(40))
+
+
+def test_tracking_searches_near_the_prior_and_finds_what_the_full_search_finds():
+    from mazebt.vision.compass import coarse_angle, trust_points
+
+    world = junction_world({"left", "front"}, w=1.0, ws=0.8)
+    b = beams_from_scan(exact_scan(world, (1.0, 0.1, math.radians(8))), CFG.scan)
+    xt, yt = trust_points(b.x, b.y, CFG.compass)
+    full = coarse_angle(xt, yt, CFG.compass)
+    # A prior a scan's worth of turning away (6.9 deg at 1.2 rad/s), and one a world angle on.
+    for prior in (-8.0, -1.5, -14.0, 82.0):
+        tracked = coarse_angle(xt, yt, CFG.compass, math.radians(prior))
+        assert tracked[0] == pytest.approx(full[0], abs=1e-12)
+    # Far from every wall's angle the band holds only a weak cell (the pipeline's refinement
+    # finds no wall there and searches all angles: the next test).
+    far = coarse_angle(xt, yt, CFG.compass, math.radians(-8.0 + 45.0))
+    assert far[0] is None or (abs(math.degrees(far[0]) + 8.0) > 20.0 and far[2] < full[2] / 4)
+
+
+def test_vision_tracks_a_turning_robot_like_the_full_search():
+    from mazebt.vision import Vision, perceive
+
+    world = junction_world({"left", "right"}, w=0.8, ws=1.0)
+    vision = Vision(CFG)
+    for k, deg in enumerate(np.linspace(-20.0, 60.0, 25)):   # 3.3 deg a scan, through the fold
+        scan = sim_scan(world, (1.2, -0.1, math.radians(deg)), sigma=0.02, dropout=0.02,
+                        seed=k)
+        full, tracked = perceive(scan, CFG), vision(scan)
+        assert tracked.misalignment_rad == pytest.approx(full.misalignment_rad, abs=1e-9)
+        assert tracked.landmarks == full.landmarks
+
+
+def test_a_wrong_prior_falls_back_to_the_full_search():
+    from mazebt.vision import perceive
+
+    world = junction_world({"front"}, w=1.0)
+    scan = exact_scan(world, (0.0, 0.0, math.radians(5)))
+    wrong = perceive(scan, CFG, prior_e_z=math.radians(40.0))   # no wall near 40 deg
+    assert wrong.misalignment_rad == pytest.approx(perceive(scan, CFG).misalignment_rad)

@@ -29,7 +29,7 @@ from mazebt.shipped import DATA, resolve
 from mazebt.simulator import SimRobot, Simulator, World, load_sim_config, load_world, resolve_world
 from mazebt.simulator.config import SimConfig
 from mazebt.supervisor import Supervisor, SupervisorLog
-from mazebt.vision import load_vision_config, perceive
+from mazebt.vision import Vision, load_vision_config
 from mazebt.world_model.model import WorldModel, load_world_model_config
 
 TREES_DIR = DATA / "trees"
@@ -101,7 +101,7 @@ def run(
     # The occupancy grid (and its door candidates) only for trees that read it.
     world_model = WorldModel(dataclasses.replace(load_world_model_config(),
                                                  occupancy=tree_reads(root, keys.OCCUPANCY)))
-    supervisor = Supervisor(robot, root, lambda scan: perceive(scan, vision_config),
+    supervisor = Supervisor(robot, root, Vision(vision_config),
                             robot_config, load_motion_config(), world_model=world_model,
                             snapshot=snapshots)
     traj: list[tuple[float, float, float, float]] = []

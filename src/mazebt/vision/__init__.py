@@ -13,7 +13,7 @@ from mazebt.vision.perception import (
     Quality,
     WallLine,
 )
-from mazebt.vision.pipeline import perceive, perceive_detailed
+from mazebt.vision.pipeline import Vision, perceive, perceive_detailed
 
 __all__ = ["Corner", "Junction", "JunctionKind", "Opening", "Perception", "Quality",
-           "VisionConfig", "WallLine", "load_vision_config", "perceive", "perceive_detailed"]
+           "Vision", "VisionConfig", "WallLine", "load_vision_config", "perceive", "perceive_detailed"]

@@ -86,13 +86,15 @@ def trust_points(x: np.ndarray, y: np.ndarray, cfg: CompassConfig
     return x[m], y[m]
 
 
-def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
-                 ) -> tuple[float | None, frozenset[Quality], int]:
+def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig,
+                 around: float | None = None) -> tuple[float | None, frozenset[Quality], int]:
     """Steps 1 and 2 plus a first fit: the folded angle of the strongest wall.
 
     Args:
         xt, yt: the trust area's points.
         cfg: compass settings.
+        around: if given, only folded angles within ``track_half_deg`` of it are searched
+            (tracking: the previous scan's e_z, which the base cannot have turned far from).
 
     Returns:
         ``(e_1, flags, votes)``; ``e_1`` is None (with a flag) when there is no strong line.
@@ -102,6 +104,10 @@ def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
     w = math.radians(cfg.world_angle_deg)
     step = math.radians(cfg.angle_step_deg)
     k_fam, base, cos_i, sin_i, offset, pmax, n_p = _hough_table(cfg)
+    if around is not None:
+        cols = _band(cfg, round(float(fold(float(around), w)), 3))
+        if cols is not None:
+            cos_i, sin_i, offset = cos_i[cols], sin_i[cols], offset[:, cols]
     # p for every (voting point, angle); rows of the folded accumulator are the base angles.
     # Only every vote_stride-th point votes: the peak need only be coarse, the fit uses all.
     xv, yv = xt[::cfg.vote_stride], yt[::cfg.vote_stride]
@@ -145,6 +151,22 @@ def coarse_angle(xt: np.ndarray, yt: np.ndarray, cfg: CompassConfig
             abs(float(fold(first.alpha - a_star, w))) <= step:
         e_z = float(fold(first.alpha, w))
     return e_z, frozenset(), votes
+
+
+@functools.lru_cache(maxsize=256)
+def _band(cfg: CompassConfig, around: float) -> np.ndarray | None:
+    """The Hough table's columns (every family's) whose folded angle lies within
+    ``track_half_deg`` of ``around``; None when that is all of them. Cached per 1 mrad of
+    ``around`` (a robot standing still asks for the same band every scan)."""
+    w = math.radians(cfg.world_angle_deg)
+    half = math.radians(cfg.track_half_deg)
+    if half >= w / 2:
+        return None
+    k_fam, base = _hough_table(cfg)[:2]
+    near = np.flatnonzero(np.abs(fold(base - around, w)) <= half)
+    cols = (near[None, :] + len(base) * np.arange(k_fam)[:, None]).ravel()
+    cols.setflags(write=False)
+    return cols
 
 
 @functools.lru_cache(maxsize=8)

@@ -37,6 +37,8 @@ class CompassConfig:
     min_line_length_m: float
     max_lines: int
     large_misalignment_deg: float
+    track_half_deg: float
+    track_full_every: int
 
 
 @dataclass(frozen=True)
@@ -129,7 +131,8 @@ class VisionConfig:
 SECTIONS = {"scan": ScanConfig, "compass": CompassConfig, "minimap": MinimapConfig,
             "junction": JunctionConfig, "door": DoorConfig, "exit": ExitConfig,
             "centring": CentringConfig, "landmarks": LandmarkConfig, "way_out": WayOutConfig}
-INTEGERS = {"vote_stride", "dropout_neighbours", "min_points", "min_line_points", "max_lines",
+INTEGERS = {"vote_stride", "track_full_every", "dropout_neighbours", "min_points",
+            "min_line_points", "max_lines",
             "min_beams"}
 RANGES = {"wall_window_m", "window_m"}          # [lo, hi] pairs
 FRACTIONS = {"open_space_free_fraction", "max_fraction", "wall_seen_fraction"}

@@ -3,7 +3,8 @@
 1. beams and points (dropouts filled), 2. compass e_z, 3. world-aligned minimap,
 4. junction analysis (walls, openings, front, dead end, open space, door), 5. centring e_y,
 6. exit, 7. wall landmarks, 8. a way out seen (a framed gap of no returns). The supervisor
-calls this once per 10 Hz tick.
+calls this once per 10 Hz tick, through :class:`Vision`, which hands each scan the last one's
+e_z so that the compass searches only near it.
 Degenerate scans (no valid beam, NaN or inf everywhere, too few points) give quality flags and a
 conservative record, never an exception.
 """
@@ -26,20 +27,48 @@ from mazebt.vision.perception import Junction, JunctionKind, Perception, Quality
 from mazebt.vision.points import beams_from_scan
 
 
-def perceive(scan: LaserScan, config: VisionConfig | None = None) -> Perception:
+def perceive(scan: LaserScan, config: VisionConfig | None = None,
+             prior_e_z: float | None = None) -> Perception:
     """What laser vision makes of one scan (see :class:`~mazebt.vision.perception.Perception`).
 
     Args:
         scan: the laser scan.
         config: vision settings (the packaged defaults when None).
+        prior_e_z: the misalignment of a scan a moment ago, if known: the compass then searches
+            only near it (``compass.track_half_deg``), and everywhere if nothing is found there.
 
     Returns:
         The immutable perception record.
     """
-    return perceive_detailed(scan, config)[0]
+    return perceive_detailed(scan, config, prior_e_z)[0]
 
 
-def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
+class Vision:
+    """Laser vision for a control loop: :func:`perceive` with compass tracking.
+
+    Each scan's compass search starts from the last scan's e_z (the only state kept); every
+    ``compass.track_full_every``-th scan searches all angles, so a wrong lock cannot last.
+    Calling it is ``perceive(scan)``.
+
+    Args:
+        config: vision settings (the packaged defaults when None).
+    """
+
+    def __init__(self, config: VisionConfig | None = None) -> None:
+        self.config = config or load_vision_config()
+        self._prior: float | None = None
+        self._count = 0
+
+    def __call__(self, scan: LaserScan) -> Perception:
+        full = self._count % self.config.compass.track_full_every == 0
+        self._count += 1
+        p = perceive(scan, self.config, None if full else self._prior)
+        self._prior = p.misalignment_rad
+        return p
+
+
+def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
+                      prior_e_z: float | None = None
                       ) -> tuple[Perception, Minimap | None, Analysis | None]:
     """:func:`perceive` plus its intermediate minimap and junction analysis (for plots)."""
     cfg = config or load_vision_config()
@@ -63,23 +92,9 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
                           frozenset(flags), min_range), None, None
     w = math.radians(cfg.compass.world_angle_deg)
     if cfg.landmarks.method == "hough":
-        # The compass's refinement and the landmarks share one line search over all points at
-        # the coarse angle; the compass keeps the pieces inside its trust area.
-        xt, yt = trust_points(beams.x, beams.y, cfg.compass)
-        e1, cflags, votes = coarse_angle(xt, yt, cfg.compass)
-        if e1 is None:
-            comp = CompassResult(None, cflags, votes=votes)
-            lines: tuple = ()
-        else:
-            f = hough_fits(beams, e1, w, cfg.landmarks)
-            h = cfg.compass.trust_half_m
-            mid = 0.5 * (f["t_min"] + f["t_max"])
-            ca, sa = np.cos(f["alpha"]), np.sin(f["alpha"])
-            mx = f["p"] * ca - mid * sa
-            my = f["p"] * sa + mid * ca
-            inside = (np.abs(mx) <= h) & (np.abs(my) <= h)
-            comp = refine_angle(e1, f, votes, cfg.compass, among=inside)
-            lines = from_fits(f, cfg.landmarks)
+        comp, lines = _hough_compass(beams, cfg, w, prior_e_z)
+        if comp.misalignment is None and prior_e_z is not None:
+            comp, lines = _hough_compass(beams, cfg, w, None)   # nothing near the prior
     else:
         comp = compass(beams.x, beams.y, cfg.compass)
         lines = extract(beams, comp.misalignment, w, cfg.landmarks)
@@ -94,6 +109,24 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None
                    frozenset(flags), min_range, mm.grid, mm.cell, an.wall_left, an.wall_right,
                    way_out(beams, cfg.way_out), _points(beams))
     return p, mm, an
+
+
+def _hough_compass(beams: Beams, cfg: VisionConfig, w: float, around: float | None
+                   ) -> tuple[CompassResult, tuple]:
+    """The compass and the wall landmarks from one line search over all points at the coarse
+    angle; the compass keeps the pieces inside its trust area."""
+    xt, yt = trust_points(beams.x, beams.y, cfg.compass)
+    e1, cflags, votes = coarse_angle(xt, yt, cfg.compass, around)
+    if e1 is None:
+        return CompassResult(None, cflags, votes=votes), ()
+    f = hough_fits(beams, e1, w, cfg.landmarks)
+    h = cfg.compass.trust_half_m
+    mid = 0.5 * (f["t_min"] + f["t_max"])
+    ca, sa = np.cos(f["alpha"]), np.sin(f["alpha"])
+    mx = f["p"] * ca - mid * sa
+    my = f["p"] * sa + mid * ca
+    inside = (np.abs(mx) <= h) & (np.abs(my) <= h)
+    return refine_angle(e1, f, votes, cfg.compass, among=inside), from_fits(f, cfg.landmarks)
 
 
 def _points(beams: Beams) -> np.ndarray:

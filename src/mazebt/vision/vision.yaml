@@ -19,6 +19,10 @@ compass:
   min_line_length_m: 0.3    # lines shorter than this do not refine the angle
   max_lines: 4              # lines averaged in the refinement
   large_misalignment_deg: 25.0  # |e_z| above this: LARGE_MISALIGNMENT (folding becomes ambiguous)
+  track_half_deg: 12.0      # tracking (the supervisor's Vision): the Hough search covers only
+                            # this far either side of the last scan's e_z; the base turns at
+                            # most 1.2 rad/s x 0.1 s = 6.9 deg a scan (45 or more: no tracking)
+  track_full_every: 10      # ... and every n-th scan, or when the band has no wall, searches all
 
 minimap:
   cell_m: 0.05              # x-y accuracy of the world-aligned grid
