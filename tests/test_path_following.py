@@ -77,3 +77,79 @@ def test_where_the_path_is_narrow_the_base_faces_across_it():
                             clearance=np.array([0.2, 0.2, 0.2]))
     assert across.omega == pytest.approx(0.0, abs=1e-9)
     assert across.vy < -0.3 and abs(across.vx) < 1e-9    # sideways, along the path
+
+
+def test_the_plain_float_loop_gives_what_the_formulas_in_numpy_give():
+    """The module's formulas written with numpy arrays, on random paths, poses and clearances."""
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        n = int(rng.integers(1, 30))
+        path = np.cumsum(rng.choice([-0.05, 0.0, 0.05], size=(n, 2)), axis=0) + rng.normal(0, 0.3, 2)
+        if rng.random() < 0.2 and n > 2:
+            path[1] = path[0]                                 # a zero-length segment
+        pose = (float(rng.normal(0, 0.3)), float(rng.normal(0, 0.3)), float(rng.uniform(-4, 4)))
+        clearance = rng.uniform(0.1, 0.6, n) if rng.random() < 0.5 else None
+        got = follow_path(pose, path, P, **LIM, clearance=clearance)
+        want = _follow_path_numpy(pose, path, P, **LIM, clearance=clearance)
+        assert got[1] == pytest.approx(want[1], abs=1e-9)
+        for g, w in zip((got[0].vx, got[0].vy, got[0].omega), (want[0].vx, want[0].vy, want[0].omega)):
+            assert g == pytest.approx(w, abs=1e-9)
+
+
+def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearance=None):
+    from mazebt.robot.messages import BaseReference
+
+    x, y, a = pose
+    pts = np.asarray(path, dtype=float).reshape(-1, 2)
+    p = np.array([x, y])
+    if len(pts) == 1:
+        pts = np.vstack([p, pts])
+        clearance = None
+    seg = np.diff(pts, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    s_cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(np.einsum("ij,ij->i", p - pts[:-1], seg) / (seg_len ** 2), 0.0, 1.0)
+    t = np.nan_to_num(t)
+    proj = pts[:-1] + seg * t[:, None]
+    k = int(np.argmin(np.hypot(*(proj - p).T)))
+    s0 = s_cum[k] + t[k] * seg_len[k]
+    remaining = float(s_cum[-1] - s0)
+    narrow = False
+    if clearance is not None and len(clearance) == len(pts):
+        near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
+        narrow = bool(near.any()) and float(np.min(clearance[near])) < params.sideways_below
+    reach = params.lookahead_narrow if narrow else params.lookahead
+    s = min(s_cum[-1], s0 + reach)
+    i = min(max(int(np.searchsorted(s_cum, s, side="right")) - 1, 0), len(pts) - 2)
+    span = s_cum[i + 1] - s_cum[i]
+    f = 0.0 if span <= 0 else (s - s_cum[i]) / span
+    d = pts[i] + f * (pts[i + 1] - pts[i]) - p
+    if math.hypot(d[0], d[1]) < 1e-6:
+        return BaseReference(0.0, 0.0, 0.0), remaining
+    phi = math.atan2(d[1], d[0])
+    v = min(params.speed, v_max, math.sqrt(2.0 * params.decel * max(remaining, 0.0)) + 0.05)
+    idx = np.arange(k + 1, len(pts) - 1)
+    ahead = s_cum[idx] - s0
+    idx, ahead = idx[ahead <= 1.5], ahead[ahead <= 1.5]
+    if idx.size:
+        u, w = seg[idx - 1], seg[idx]
+        norm = seg_len[idx - 1] * seg_len[idx]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = np.where(norm > 1e-12, np.einsum("ij,ij->i", u, w) / norm, 1.0)
+        theta = np.arccos(np.clip(cos, -1.0, 1.0))
+        vc = params.corner_speed + (params.speed - params.corner_speed) * \
+            np.maximum(0.0, 1.0 - theta / params.corner_angle)
+        v = min(v, float(np.min(np.sqrt(vc * vc + 2.0 * params.decel * np.maximum(ahead, 0.0)))))
+    err = math.remainder(phi - a, math.tau)
+    facing = phi
+    if narrow:
+        facing = min((phi + math.pi / 2, phi - math.pi / 2),
+                     key=lambda f: abs(math.remainder(f - a, math.tau)))
+    turn = math.remainder(facing - a, math.tau)
+    if abs(err) > params.turn_first:
+        v = 0.0
+    elif abs(err) > math.pi / 2 and params.turn_first < math.pi:
+        v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - math.pi / 2))
+    omega = max(-omega_max, min(omega_max, k_heading * turn))
+    return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining

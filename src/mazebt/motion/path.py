@@ -19,6 +19,7 @@ of the laser's field of view the base drives slower, and when the carrot lies mo
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -46,52 +47,56 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         The reference (robot frame) and the path length left from the robot's projection [m].
     """
     x, y, a = pose
-    pts = np.asarray(path, dtype=float).reshape(-1, 2)
-    p = np.array([x, y])
+    # Plain floats: a planned path has tens of points, where numpy's per-call cost was most of
+    # the time (82 us a call, against some 20 us so).
+    pts = np.asarray(path, dtype=float).reshape(-1, 2).tolist()
     if len(pts) == 1:
-        pts = np.vstack([p, pts])
+        pts = [[x, y], pts[0]]
         clearance = None
-    seg = np.diff(pts, axis=0)
-    seg_len = np.hypot(seg[:, 0], seg[:, 1])
-    s_cum = np.concatenate([[0.0], np.cumsum(seg_len)])
-    # Projection of the robot onto each segment; keep the nearest.
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.clip(np.einsum("ij,ij->i", p - pts[:-1], seg) / (seg_len ** 2), 0.0, 1.0)
-    t = np.nan_to_num(t)
-    proj = pts[:-1] + seg * t[:, None]
-    k = int(np.argmin(np.hypot(*(proj - p).T)))
-    s0 = s_cum[k] + t[k] * seg_len[k]
-    remaining = float(s_cum[-1] - s0)
+    n = len(pts)
+    seg = [(q[0] - p[0], q[1] - p[1]) for p, q in zip(pts, pts[1:])]
+    seg_len = [math.hypot(dx, dy) for dx, dy in seg]
+    s_cum = [0.0]
+    for length in seg_len:
+        s_cum.append(s_cum[-1] + length)
+    # Projection of the robot onto each segment; keep the nearest (the first of equals).
+    k, t_k, best = 0, 0.0, math.inf
+    for i, ((dx, dy), length) in enumerate(zip(seg, seg_len)):
+        px, py = pts[i]
+        t = 0.0 if length == 0.0 else \
+            min(1.0, max(0.0, ((x - px) * dx + (y - py) * dy) / (length * length)))
+        d = math.hypot(px + t * dx - x, py + t * dy - y)
+        if d < best:
+            k, t_k, best = i, t, d
+    s0 = s_cum[k] + t_k * seg_len[k]
+    remaining = s_cum[-1] - s0
     narrow = False
-    if clearance is not None and len(clearance) == len(pts):
-        near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
-        narrow = bool(near.any()) and \
-            float(np.min(np.asarray(clearance)[near])) < params.sideways_below
+    if clearance is not None and len(clearance) == n:
+        near = [c for s_i, c in zip(s_cum, np.asarray(clearance, dtype=float).tolist())
+                if s0 - params.lookahead <= s_i <= s0 + params.lookahead]
+        narrow = bool(near) and min(near) < params.sideways_below
     # Where it is narrow a short carrot keeps the base on the planned centre line (a long one
     # cuts the corner round a wall end).
     reach = params.lookahead_narrow if narrow else params.lookahead
-    carrot = _at(pts, s_cum, min(s_cum[-1], s0 + reach))
-    d = carrot - p
-    dist = math.hypot(d[0], d[1])
+    cx, cy = _at(pts, s_cum, min(s_cum[-1], s0 + reach))
+    dist = math.hypot(cx - x, cy - y)
     if dist < 1e-6:
         return BaseReference(0.0, 0.0, 0.0), remaining
-    phi = math.atan2(d[1], d[0])
+    phi = math.atan2(cy - y, cx - x)
 
     v = min(params.speed, v_max, math.sqrt(2.0 * params.decel * max(remaining, 0.0)) + 0.05)
     # Bends ahead: each interior vertex within 1.5 m beyond the robot limits the speed now.
-    idx = np.arange(k + 1, len(pts) - 1)
-    if idx.size:
-        ahead = s_cum[idx] - s0
-        idx, ahead = idx[ahead <= 1.5], ahead[ahead <= 1.5]
-    if idx.size:
-        u, w = seg[idx - 1], seg[idx]
-        norm = seg_len[idx - 1] * seg_len[idx]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cos = np.where(norm > 1e-12, np.einsum("ij,ij->i", u, w) / norm, 1.0)
-        theta = np.arccos(np.clip(cos, -1.0, 1.0))
+    for i in range(k + 1, n - 1):
+        ahead = s_cum[i] - s0
+        if ahead > 1.5:
+            break
+        (ux, uy), (wx, wy) = seg[i - 1], seg[i]
+        norm = seg_len[i - 1] * seg_len[i]
+        cos = (ux * wx + uy * wy) / norm if norm > 1e-12 else 1.0
+        theta = math.acos(min(1.0, max(-1.0, cos)))
         vc = params.corner_speed + (params.speed - params.corner_speed) * \
-            np.maximum(0.0, 1.0 - theta / params.corner_angle)
-        v = min(v, float(np.min(np.sqrt(vc * vc + 2.0 * params.decel * np.maximum(ahead, 0.0)))))
+            max(0.0, 1.0 - theta / params.corner_angle)
+        v = min(v, math.sqrt(vc * vc + 2.0 * params.decel * max(ahead, 0.0)))
     err = math.remainder(phi - a, math.tau)
     facing = phi
     if narrow:
@@ -109,9 +114,10 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining
 
 
-def _at(pts: np.ndarray, s_cum: np.ndarray, s: float) -> np.ndarray:
-    i = int(np.searchsorted(s_cum, s, side="right")) - 1
-    i = min(max(i, 0), len(pts) - 2)
+def _at(pts: list, s_cum: list[float], s: float) -> tuple[float, float]:
+    """The path point at arc length ``s``."""
+    i = min(max(bisect.bisect_right(s_cum, s) - 1, 0), len(pts) - 2)
     span = s_cum[i + 1] - s_cum[i]
     f = 0.0 if span <= 0 else (s - s_cum[i]) / span
-    return pts[i] + f * (pts[i + 1] - pts[i])
+    (x0, y0), (x1, y1) = pts[i], pts[i + 1]
+    return x0 + f * (x1 - x0), y0 + f * (y1 - y0)
