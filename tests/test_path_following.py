@@ -84,7 +84,8 @@ def test_the_plain_float_loop_gives_what_the_formulas_in_numpy_give():
     rng = np.random.default_rng(3)
     for _ in range(300):
         n = int(rng.integers(1, 30))
-        path = np.cumsum(rng.choice([-0.05, 0.0, 0.05], size=(n, 2)), axis=0) + rng.normal(0, 0.3, 2)
+        steps = rng.choice([-0.05, 0.0, 0.05], size=(n, 2))
+        path = np.cumsum(steps, axis=0) + rng.normal(0, 0.3, 2)
         if rng.random() < 0.2 and n > 2:
             path[1] = path[0]                                 # a zero-length segment
         pose = (float(rng.normal(0, 0.3)), float(rng.normal(0, 0.3)), float(rng.uniform(-4, 4)))
@@ -92,7 +93,8 @@ def test_the_plain_float_loop_gives_what_the_formulas_in_numpy_give():
         got = follow_path(pose, path, P, **LIM, clearance=clearance)
         want = _follow_path_numpy(pose, path, P, **LIM, clearance=clearance)
         assert got[1] == pytest.approx(want[1], abs=1e-9)
-        for g, w in zip((got[0].vx, got[0].vy, got[0].omega), (want[0].vx, want[0].vy, want[0].omega)):
+        for g, w in zip((got[0].vx, got[0].vy, got[0].omega),
+                        (want[0].vx, want[0].vy, want[0].omega)):
             assert g == pytest.approx(w, abs=1e-9)
 
 
