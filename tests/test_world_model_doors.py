@@ -74,3 +74,38 @@ def test_a_dead_end_seen_from_afar_is_found_by_the_full_search():
         for k in range(60):
             wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
         assert len(_doors(wm)) == expect
+
+
+def test_a_door_search_is_spread_over_four_free_ticks_one_direction_each():
+    import math
+
+    import numpy as np
+
+    import mazebt.world_model.model as wm_mod
+    from mazebt.robot.messages import LaserScan
+    from mazebt.vision import perceive
+
+    calls = []
+    real = wm_mod.find_pockets
+    tick = [0]
+
+    def spy(*args, **kwargs):
+        calls.append((tick[0], kwargs["facings"]))
+        return real(*args, **kwargs)
+
+    wm_mod.find_pockets = spy
+    try:
+        model = wm_mod.WorldModel()
+        ranges = np.full(1000, 2.0)
+        for k in range(30):
+            tick[0] = k
+            scan = LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, ranges, 0.1 * k)
+            model.update(perceive(scan), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+    finally:
+        wm_mod.find_pockets = real
+    # One direction a call, a search's four in turn, on four different ticks that did not
+    # fold a scan into the grid (every other one here).
+    assert len(calls) >= 8 and all(len(f) == 1 for _, f in calls)
+    assert [f[0] for _, f in calls[:4]] == [0.0, math.pi, math.pi / 2, -math.pi / 2]
+    ticks = [t for t, _ in calls]
+    assert len(set(ticks)) == len(ticks) and all(t % 2 == 1 for t in ticks)

@@ -33,7 +33,7 @@ from mazebt.world_model.junction_graph import Direction, GraphConfig, JunctionGr
 from mazebt.world_model.localisation import Localiser
 from mazebt.world_model.motion_model import wrap_angle
 from mazebt.world_model.occupancy import OccupancyGrid
-from mazebt.world_model.pockets import find_pockets
+from mazebt.world_model.pockets import EAST, NORTH, SOUTH, WEST, find_pockets
 from mazebt.vision.config import load_vision_config
 
 WORLD_ANGLE = math.pi / 2
@@ -130,6 +130,8 @@ class WorldModel:
         self.occupancy: OccupancyGrid | None = None
         self._scans = 0
         self._door_due = False
+        self._door_facings: list[float] = []     # directions of the search under way
+        self._door_window = None
         self._searches = 0
         self._door_rule = load_vision_config().door
         self.bb.occupancy = None
@@ -189,11 +191,15 @@ class WorldModel:
                 self.occupancy.integrate(self.pose, scan)
                 if self.occupancy.scans % self.config.door_search_every == 0:
                     self._door_due = True
-            # The search runs on a tick that did not integrate (when there is one), so that
-            # no tick carries both (the tick's p99 budget).
-            if self._door_due and (every == 1 or (self._scans - 1) % every != 0):
+            # The search runs on ticks that did not integrate (when there are any), one
+            # direction a tick, so that no tick carries more than a quarter of it (the tick's
+            # p99 budget: a whole search of the 2015 maze's grid took 3 ms).
+            if self._door_due:
                 self._door_due = False
-                self._search_doors()
+                self._door_facings = [EAST, WEST, NORTH, SOUTH]
+                self._door_window = None
+            if self._door_facings and (every == 1 or (self._scans - 1) % every != 0):
+                self._search_doors(self._door_facings.pop(0))
         if self.config.occupancy:
             self._note_door(perception)
         self.bb.pose = self.pose
@@ -208,19 +214,24 @@ class WorldModel:
         ux, uy = facing.unit
         self._add_door(self.pose[0] + j.distance_m * ux, self.pose[1] + j.distance_m * uy, facing)
 
-    def _search_doors(self) -> None:
-        """Door-sized dead ends in the occupancy grid become door nodes."""
+    def _search_doors(self, facing: float) -> None:
+        """Door-sized dead ends facing ``facing`` in the occupancy grid become door nodes; the
+        window is chosen at a search's first direction and kept for the other three."""
         grid = self.occupancy
-        win = grid.window()
-        if win is None:
-            return
-        self._searches += 1
-        if self._searches % self.config.door_search_full_every:
-            # Around the robot, where the grid changes most; now and then all of it.
-            iy, ix = grid.cell_of(self.pose[0], self.pose[1])
-            r = int(self.config.door_search_radius_m / grid.cell_m)
-            win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r),
-                   min(win[3], ix + r))
+        if self._door_window is None:
+            win = grid.window()
+            if win is None:
+                self._door_facings = []
+                return
+            self._searches += 1
+            if self._searches % self.config.door_search_full_every:
+                # Around the robot, where the grid changes most; now and then all of it.
+                iy, ix = grid.cell_of(self.pose[0], self.pose[1])
+                r = int(self.config.door_search_radius_m / grid.cell_m)
+                win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r),
+                       min(win[3], ix + r))
+            self._door_window = win
+        win = self._door_window
         if win[0] >= win[1] or win[2] >= win[3]:
             return
         d = self._door_rule
@@ -229,7 +240,8 @@ class WorldModel:
         for p in find_pockets(grid.classes(win), origin, grid.cell_m, d.end_wall_min_m,
                               d.end_wall_max_m, d.side_wall_min_m, d.tolerance_m,
                               self.config.door_stand_m, d.wall_seen_fraction,
-                              self.config.door_side_seen, self.config.door_wall_gap_m):
+                              self.config.door_side_seen, self.config.door_wall_gap_m,
+                              facings=(facing,)):
             self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad))
 
     def _add_door(self, x: float, y: float, facing: Direction) -> None:

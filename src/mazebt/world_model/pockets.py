@@ -50,7 +50,8 @@ class Pocket:
 def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float,
                  end_wall_min_m: float, end_wall_max_m: float, side_wall_min_m: float,
                  tolerance_m: float, stand_m: float, side_fraction: float = 0.6,
-                 side_occupied: float = 0.3, bridge_m: float = 0.0) -> list[Pocket]:
+                 side_occupied: float = 0.3, bridge_m: float = 0.0,
+                 facings: tuple[float, ...] = (EAST, WEST, NORTH, SOUTH)) -> list[Pocket]:
     """Every door-sized dead end in a window of the occupancy grid.
 
     Args:
@@ -63,6 +64,8 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
         side_occupied: share of a side wall's cells that must be seen occupied.
         bridge_m: stretches of the end wall up to this long still unknown, with the interior
             seen free in front of them, do not break it [m].
+        facings: only pockets facing these ways (``EAST``, ``WEST``, ``NORTH``, ``SOUTH``): a
+            caller may spread one search over several calls, each direction's a quarter.
 
     Returns:
         The pockets found.
@@ -83,6 +86,8 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     stand = int(round(stand_m / cell_m))
     bridge = int(round(bridge_m / cell_m))
     for o, f, facing, back in views:
+        if facing not in facings:
+            continue
         for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction, side_occupied, bridge):
             sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
             x = origin[0] + (sc + 0.5) * cell_m

@@ -7,7 +7,8 @@ fix_sigma_m: 0.05     # with localisation: a pose this certain (1 sigma) counts 
 occupancy: true      # keep an occupancy grid (occupancy.yaml) for trees that read it
 occupancy_every: 2    # fold every n-th scan into it (5 Hz is plenty for a map; halves its cost)
 door_merge_m: 0.6     # a door candidate seen this close to a known one is the same door [m]
-door_search_every: 5  # look for door-sized dead ends every n-th scan the grid takes (1 Hz)
+door_search_every: 5  # look for door-sized dead ends every n-th scan the grid takes (1 Hz);
+                      # a search's four directions run on four ticks that fold in no scan
 door_search_radius_m: 3.0  # ... within this of the robot, to bound the cost [m]
 door_search_full_every: 5  # ... and every n-th search over all the grid has seen: a door seen
                            # only from afar (a long corridor ending in it) is a candidate too
