@@ -10,8 +10,11 @@ Targets: vision + world model + tree + control <= 5 ms at p99 per tick; a run >=
     python benchmarks/bench_tick.py [--worlds corridor_left maze_simple ...] [--repeat N] [--json FILE]
 
 With ``--repeat N`` every world runs N times and each figure is the median over the runs (the
-runs are deterministic, only the timings vary); ``realtime_x_wall_max`` is the best run's. On a
-shared machine, compare two versions by running them alternately in one session.
+runs are deterministic, only the timings vary); ``realtime_x_wall_max`` is the best run's.
+``realtime_x_best`` and ``compute_ms_p99_best`` take each tick's minimum over the runs first
+(simulated time over the sum of the minima of every pass of the loop, simulator included): on a
+shared machine other load only ever adds time, so this is the nearest to a quiet machine's
+figure. Compare two versions by running them alternately in one session.
 """
 
 from __future__ import annotations
@@ -30,7 +33,9 @@ from mazebt import harness, supervisor
 
 def measure(world: str, tree: str, seed: int) -> dict:
     cpu_ticks: list[float] = []
+    loop_s: list[float] = []          # wall time of each pass of the loop, simulator included
     original = supervisor.Supervisor.tick
+    original_run = supervisor.Supervisor.run
 
     def timed(self):
         t0 = time.process_time()
@@ -38,13 +43,26 @@ def measure(world: str, tree: str, seed: int) -> dict:
         cpu_ticks.append((time.process_time() - t0) * 1e3)
         return record
 
+    def run(self, max_ticks=None, on_tick=None):
+        last = [time.perf_counter()]
+
+        def passed(record):
+            if on_tick is not None:
+                on_tick(record)
+            now = time.perf_counter()
+            loop_s.append(now - last[0])
+            last[0] = now
+        return original_run(self, max_ticks, passed)
+
     supervisor.Supervisor.tick = timed
+    supervisor.Supervisor.run = run
     try:
         t0 = time.process_time()
         result = harness.run(world, tree, seed, None, pictures=False, snapshots=False)
         cpu_run = time.process_time() - t0
     finally:
         supervisor.Supervisor.tick = original
+        supervisor.Supervisor.run = original_run
     ms = {k: np.array([t.ms[k] for t in result.log.ticks]) for k in result.log.ticks[0].ms}
     compute = ms["vision"] + ms["world_model"] + ms["tree"] + ms["act"]
     cpu = np.array(cpu_ticks)
@@ -60,7 +78,19 @@ def measure(world: str, tree: str, seed: int) -> dict:
         "tick_cpu_ms_p99": round(float(np.percentile(cpu, 99)), 3),
         "realtime_x_cpu": round(s["time_s"] / cpu_run, 1),
         "realtime_x_wall": s["realtime_factor"],
+        "_loop_s": loop_s, "_compute_ms": compute.tolist(),
     }
+
+
+def best_of(runs: list[dict]) -> dict:
+    """Figures of the per-tick minimum over repeated runs (the runs are deterministic: tick i
+    does the same work in each): what a quiet machine gives, robust to other load."""
+    n = min(len(r["_loop_s"]) for r in runs)
+    loop = np.min([r["_loop_s"][:n] for r in runs], axis=0)
+    compute = np.min([r["_compute_ms"][:n] for r in runs], axis=0)
+    return {"compute_ms_p99_best": round(float(np.percentile(compute, 99)), 3),
+            "realtime_x_best": round(runs[0]["sim_time_s"] * n / len(runs[0]["_loop_s"])
+                                     / float(loop.sum()), 1)}
 
 
 def main() -> int:
@@ -80,8 +110,9 @@ def main() -> int:
         runs = [measure(w, tree, 0) for _ in range(max(1, args.repeat))]
         row = {k: (type(v)(round(float(np.median([r[k] for r in runs])), 3))
                    if isinstance(v, (int, float)) and not isinstance(v, bool) else v)
-               for k, v in runs[0].items()}
+               for k, v in runs[0].items() if not k.startswith("_")}
         row["realtime_x_wall_max"] = max(r["realtime_x_wall"] for r in runs)
+        row.update(best_of(runs))
         rows.append(row)
         print(json.dumps(rows[-1]), flush=True)
     cols = list(rows[0])
