@@ -208,3 +208,22 @@ def test_held_short_of_a_door_candidate_it_asks_from_where_it_stands():
     assert Status.SUCCESS not in out
     out, _ = run((1.25, 0.1, 2.5))               # the door behind the robot: not in view
     assert Status.SUCCESS not in out
+
+
+def test_a_weak_door_candidate_is_tried_only_when_nothing_else_is_left():
+    g = JunctionGraph()
+    weak = g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    w = World(_closed_corridor(), graph=g)
+    w.w.register_key(key="weak_doors", access=Access.WRITE, remap_to="/weak_doors")
+    w.w.weak_doors = frozenset({weak})
+    leaf = Explore()
+    assert tick(leaf) == Status.RUNNING             # nothing else: the weak one is driven to
+    assert w.w.target.kind == "door" and w.w.target.door.node == weak
+    # With a frontier left the weak candidate waits.
+    w2 = World(_open_corridor(), graph=g)
+    w2.w.register_key(key="weak_doors", access=Access.WRITE, remap_to="/weak_doors")
+    w2.w.weak_doors = frozenset({weak})
+    leaf = Explore()
+    tick(leaf)
+    assert w2.w.target.kind == "frontier"
+    assert [s.node for s in door_sites(g, exclude=frozenset({weak}))] == []

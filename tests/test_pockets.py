@@ -105,3 +105,17 @@ def test_an_end_wall_partly_unknown_next_to_a_side_wall_still_makes_a_pocket():
     paint(g, 2.0, 0.0, 2.05, 0.325, 0.0)
     found = find_pockets(g.classes(w), origin, g.cell_m, **RULE, bridge_m=0.15)
     assert [p for p in found if p.facing_rad == 0.0] == []
+
+
+def test_a_side_wall_never_seen_occupied_makes_only_a_weak_pocket():
+    g = _dead_end(1.0)
+    # The south side wall's last 0.4 m before the end wall unknown (seen at a grazing angle).
+    paint(g, 1.6, -0.6, 2.0, -0.5, 0.0)
+    assert [p for p in _pockets(g) if p.facing_rad == 0.0] == []
+    w = g.window()
+    x0, y0 = g.centre_of(w[0], w[2])
+    origin = (float(x0) - g.cell_m / 2, float(y0) - g.cell_m / 2)
+    found = [p for p in find_pockets(g.classes(w), origin, g.cell_m, **RULE, weak=True)
+             if p.facing_rad == 0.0]
+    assert len(found) == 1 and found[0].weak
+    assert all(not p.weak for p in _pockets(_dead_end(1.0)))

@@ -76,7 +76,7 @@ def test_a_dead_end_seen_from_afar_is_found_by_the_full_search():
         assert len(_doors(wm)) == expect
 
 
-def test_a_door_search_is_spread_over_four_free_ticks_one_direction_each():
+def test_a_search_of_the_whole_grid_is_spread_over_four_free_ticks():
     import math
 
     import numpy as np
@@ -97,15 +97,32 @@ def test_a_door_search_is_spread_over_four_free_ticks_one_direction_each():
     try:
         model = wm_mod.WorldModel()
         ranges = np.full(1000, 2.0)
-        for k in range(30):
+        for k in range(110):
             tick[0] = k
             scan = LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, ranges, 0.1 * k)
             model.update(perceive(scan), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
     finally:
         wm_mod.find_pockets = real
-    # One direction a call, a search's four in turn, on four different ticks that did not
-    # fold a scan into the grid (every other one here).
-    assert len(calls) >= 8 and all(len(f) == 1 for _, f in calls)
-    assert [f[0] for _, f in calls[:4]] == [0.0, math.pi, math.pi / 2, -math.pi / 2]
+    # Never on a tick that folded a scan into the grid (every other one here), never twice on
+    # one tick; searches near the robot whole, every 5th over all the grid one direction a tick.
     ticks = [t for t, _ in calls]
     assert len(set(ticks)) == len(ticks) and all(t % 2 == 1 for t in ticks)
+    whole = [f for _, f in calls if len(f) == 4]
+    split = [f[0] for _, f in calls if len(f) == 1]
+    assert len(whole) == 9 and split == [0.0, math.pi, math.pi / 2, -math.pi / 2] * 2
+
+
+def test_a_weak_door_candidate_is_retired_when_the_dead_end_is_seen_better():
+    m = _model()
+    m._add_door(2.0, 0.0, D.E, weak=True)
+    (weak,) = m.graph.nodes
+    assert m.weak_doors == {weak} and m.bb.weak_doors == {weak}
+    m._add_door(2.05, 0.02, D.E, weak=True)          # the same one again: nothing new
+    assert len(m.graph.nodes) == 1
+    m._add_door(2.1, 0.05, D.E)                       # seen with its side walls: a plain one
+    plain = [n for n in m.graph.nodes if n != weak]
+    assert len(plain) == 1 and m.graph.position(plain[0]) == pytest.approx((2.1, 0.05))
+    assert m.weak_doors == frozenset()
+    assert m.graph.opening(weak, D.E).state is S.DEAD_END
+    m._add_door(2.0, 0.0, D.E, weak=True)             # a plain one is known there
+    assert len(m.graph.nodes) == 2

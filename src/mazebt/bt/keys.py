@@ -25,6 +25,9 @@ POSE_COVARIANCE = Key("pose_covariance", "3 x 3 covariance of the pose (None wit
 WALL_MAP = Key("wall_map", "the localiser's map of walls (None without localisation)", "WallMap")
 OCCUPANCY = Key("occupancy", "the occupancy grid in the map frame (None when the world model "
                 "keeps none)", "OccupancyGrid")
+WEAK_DOORS = Key("weak_doors", "the graph's door candidates whose side walls were hardly seen "
+                 "occupied: tried only when nothing else is left (frozenset of node ids)",
+                 "frozenset")
 TARGET = Key("target", "where the frontier solver sends the robot (a frontier or a door "
              "candidate), or None", "Target")
 ODOMETRY_M = Key("odometry_m", "odometry path length so far [m]", "float")

@@ -108,7 +108,7 @@ class WorldModel:
     """
 
     WRITES = (keys.POSE, keys.POSE_COVARIANCE, keys.ODOMETRY_M, keys.GRAPH, keys.WALL_MAP,
-              keys.OCCUPANCY)
+              keys.OCCUPANCY, keys.WEAK_DOORS)
 
     def __init__(self, config: WorldModelConfig | None = None,
                  graph_config: GraphConfig | None = None, localiser=None):
@@ -135,6 +135,8 @@ class WorldModel:
         self._searches = 0
         self._door_rule = load_vision_config().door
         self.bb.occupancy = None
+        self.weak_doors: frozenset[str] = frozenset()
+        self.bb.weak_doors = self.weak_doors
 
     def update(self, perception: Perception, odometry: Odometry | None,
                scan: LaserScan | None = None) -> None:
@@ -191,15 +193,16 @@ class WorldModel:
                 self.occupancy.integrate(self.pose, scan)
                 if self.occupancy.scans % self.config.door_search_every == 0:
                     self._door_due = True
-            # The search runs on ticks that did not integrate (when there are any), one
-            # direction a tick, so that no tick carries more than a quarter of it (the tick's
-            # p99 budget: a whole search of the 2015 maze's grid took 3 ms).
-            if self._door_due:
+            # The search runs on a tick that did not integrate (when there is one); a search of
+            # all the grid has seen runs one direction a tick over four such ticks, so that no
+            # tick carries it whole (the tick's p99 budget: it took 3 ms in the 2015 maze). The
+            # search near the robot runs whole: spread, its candidates came up to 0.6 s late,
+            # and the 2015 maze's median rose from 2.8 to 3.8 x the oracle (20 seeds).
+            if self._door_due and (every == 1 or (self._scans - 1) % every != 0):
                 self._door_due = False
-                self._door_facings = [EAST, WEST, NORTH, SOUTH]
-                self._door_window = None
-            if self._door_facings and (every == 1 or (self._scans - 1) % every != 0):
-                self._search_doors(self._door_facings.pop(0))
+                self._start_door_search()
+            elif self._door_facings and (every == 1 or (self._scans - 1) % every != 0):
+                self._search_doors(self._door_window, (self._door_facings.pop(0),))
         if self.config.occupancy:
             self._note_door(perception)
         self.bb.pose = self.pose
@@ -214,24 +217,31 @@ class WorldModel:
         ux, uy = facing.unit
         self._add_door(self.pose[0] + j.distance_m * ux, self.pose[1] + j.distance_m * uy, facing)
 
-    def _search_doors(self, facing: float) -> None:
-        """Door-sized dead ends facing ``facing`` in the occupancy grid become door nodes; the
-        window is chosen at a search's first direction and kept for the other three."""
+    def _start_door_search(self) -> None:
+        """Search near the robot at once, or (every ``door_search_full_every``-th time) start a
+        search of all the grid has seen, its first direction now and the others on the next
+        free ticks."""
         grid = self.occupancy
-        if self._door_window is None:
-            win = grid.window()
-            if win is None:
-                self._door_facings = []
-                return
-            self._searches += 1
-            if self._searches % self.config.door_search_full_every:
-                # Around the robot, where the grid changes most; now and then all of it.
-                iy, ix = grid.cell_of(self.pose[0], self.pose[1])
-                r = int(self.config.door_search_radius_m / grid.cell_m)
-                win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r),
-                       min(win[3], ix + r))
-            self._door_window = win
-        win = self._door_window
+        win = grid.window()
+        if win is None:
+            return
+        self._searches += 1
+        if self._searches % self.config.door_search_full_every:
+            # Around the robot, where the grid changes most; now and then all of it.
+            iy, ix = grid.cell_of(self.pose[0], self.pose[1])
+            r = int(self.config.door_search_radius_m / grid.cell_m)
+            win = (max(win[0], iy - r), min(win[1], iy + r), max(win[2], ix - r),
+                   min(win[3], ix + r))
+            self._door_facings = []
+            self._search_doors(win, (EAST, WEST, NORTH, SOUTH))
+        else:
+            self._door_window, self._door_facings = win, [WEST, NORTH, SOUTH]
+            self._search_doors(win, (EAST,))
+
+    def _search_doors(self, win: tuple[int, int, int, int], facings: tuple[float, ...]) -> None:
+        """Door-sized dead ends facing ``facings`` in the grid window ``win`` become door nodes
+        (weak ones too, see :meth:`_add_door`)."""
+        grid = self.occupancy
         if win[0] >= win[1] or win[2] >= win[3]:
             return
         d = self._door_rule
@@ -241,13 +251,26 @@ class WorldModel:
                               d.end_wall_max_m, d.side_wall_min_m, d.tolerance_m,
                               self.config.door_stand_m, d.wall_seen_fraction,
                               self.config.door_side_seen, self.config.door_wall_gap_m,
-                              facings=(facing,)):
-            self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad))
+                              facings=facings, weak=True):
+            self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad), p.weak)
 
-    def _add_door(self, x: float, y: float, facing: Direction) -> None:
-        """A door node (kind dead end, one DOOR opening) unless one is known there already."""
-        for node in self.graph.nodes:
-            if facing in self.graph.openings(node) and \
-                    math.dist(self.graph.position(node), (x, y)) < self.config.door_merge_m:
-                return
-        self.graph.add_node(x, y, JunctionKind.DEAD_END, {facing: OpeningState.DOOR})
+    def _add_door(self, x: float, y: float, facing: Direction, weak: bool = False) -> None:
+        """A door node (kind dead end, one DOOR opening) unless one is known there already.
+
+        Weak candidates are kept apart: a plain one is matched against plain ones only (so
+        it stands where it was found), and retires a weak one near it (marked a dead end)."""
+        near = [node for node in self.graph.nodes
+                if facing in self.graph.openings(node)
+                and math.dist(self.graph.position(node), (x, y)) < self.config.door_merge_m]
+        plain = [node for node in near if node not in self.weak_doors]
+        if plain or (weak and near):
+            return
+        node = self.graph.add_node(x, y, JunctionKind.DEAD_END, {facing: OpeningState.DOOR})
+        if weak:
+            self.weak_doors = self.weak_doors | {node}
+        else:
+            for old in near:          # weak ones: this is the same dead end, seen better
+                if self.graph.opening(old, facing).state is OpeningState.DOOR:
+                    self.graph.mark(old, facing, OpeningState.DEAD_END)
+            self.weak_doors = self.weak_doors - set(near)
+        self.bb.weak_doors = self.weak_doors

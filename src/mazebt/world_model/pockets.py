@@ -15,6 +15,10 @@ transposed), with O the occupied and F the free cells:
   unseen stretch alone is no wall: beside a corridor's long wall it made a "pocket" of the
   corridor itself, which the robot then tried to turn and face).
 
+A pocket whose side walls are mostly not free but hardly seen occupied is *weak*: the world
+model keeps it as a candidate tried only when nothing else is left (a door at the end of a long
+corridor seen only from the corridor's far end had such side walls, and the run ended no_exit).
+
 A straight wall seen sideways gives a run that is too long or has no side walls; an L bend or a T
 leaves a free row beside the run. The stand point is ``stand_m`` in front of the end wall,
 mid-width, facing it.
@@ -40,18 +44,23 @@ class Pocket:
         xy: where to stand to ask (map frame) [m].
         facing_rad: map heading that faces the end wall [rad].
         width_m: the end wall's length [m].
+        weak: its side walls were mostly not seen free but hardly seen occupied: a candidate
+            only when nothing else is left (a side wall seen at a grazing angle from afar
+            stays unknown; so does the space beside a corridor's long wall).
     """
 
     xy: tuple[float, float]
     facing_rad: float
     width_m: float
+    weak: bool = False
 
 
 def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float,
                  end_wall_min_m: float, end_wall_max_m: float, side_wall_min_m: float,
                  tolerance_m: float, stand_m: float, side_fraction: float = 0.6,
                  side_occupied: float = 0.3, bridge_m: float = 0.0,
-                 facings: tuple[float, ...] = (EAST, WEST, NORTH, SOUTH)) -> list[Pocket]:
+                 facings: tuple[float, ...] = (EAST, WEST, NORTH, SOUTH),
+                 weak: bool = False) -> list[Pocket]:
     """Every door-sized dead end in a window of the occupancy grid.
 
     Args:
@@ -66,6 +75,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
             seen free in front of them, do not break it [m].
         facings: only pockets facing these ways (``EAST``, ``WEST``, ``NORTH``, ``SOUTH``): a
             caller may spread one search over several calls, each direction's a quarter.
+        weak: also return the pockets whose side walls fail only ``side_occupied``, flagged.
 
     Returns:
         The pockets found.
@@ -88,17 +98,19 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     for o, f, facing, back in views:
         if facing not in facings:
             continue
-        for r, c, r0, r1 in _runs(o, f, k, lo, hi, side_fraction, side_occupied, bridge):
+        for r, c, r0, r1, strong in _runs(o, f, k, lo, hi, side_fraction, side_occupied, bridge,
+                                          weak=weak):
             sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
             x = origin[0] + (sc + 0.5) * cell_m
             y = origin[1] + (sr + 0.5) * cell_m
-            out.append(Pocket((x, y), facing, (r1 - r0 + 1) * cell_m))
+            out.append(Pocket((x, y), facing, (r1 - r0 + 1) * cell_m, not strong))
     return out
 
 
 def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float,
-          side_occupied: float, bridge: int = 0, interior_free: float = 0.7):
-    """East-facing pockets in one view: (row, col, first row, last row) of each end wall."""
+          side_occupied: float, bridge: int = 0, interior_free: float = 0.7, weak: bool = False):
+    """East-facing pockets in one view: (row, col, first row, last row, strong) of each end
+    wall; with ``weak`` also those whose side walls fail only the ``side_occupied`` share."""
     rows, cols = o.shape
     if cols < k + 3 or rows < 3:
         return
@@ -158,7 +170,8 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     seen = np.zeros((rows, cols), dtype=np.float32)
     seen[:, c] = (ocum[:, c] - ocum[:, c - k]) / k
     pad = np.vstack([np.zeros((2, cols), np.float32), seen, np.zeros((2, cols), np.float32)])
-    walled &= (np.maximum(pad[sr, sc], pad[sr + 1, sc]) >= side_occupied) & \
+    strong = walled & (np.maximum(pad[sr, sc], pad[sr + 1, sc]) >= side_occupied) & \
         (np.maximum(pad[er + 3, sc], pad[er + 4, sc]) >= side_occupied)
-    for r0, r1, col in zip(sr[walled], er[walled], sc[walled]):
-        yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1)
+    keep = walled if weak else strong
+    for r0, r1, col, st in zip(sr[keep], er[keep], sc[keep], strong[keep]):
+        yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1), bool(st)

@@ -28,13 +28,14 @@ from mazebt.vision.perception import JunctionKind
 from mazebt.world_model.junction_graph import Direction, OpeningState
 
 
-def door_sites(graph) -> tuple[DoorSite, ...]:
-    """The graph's door candidates not tried yet (dead-end nodes with a DOOR opening)."""
+def door_sites(graph, exclude=frozenset()) -> tuple[DoorSite, ...]:
+    """The graph's door candidates not tried yet (dead-end nodes with a DOOR opening), but the
+    nodes in ``exclude``."""
     if graph is None:
         return ()
     out = []
     for node in graph.nodes:
-        if graph.kind(node) is not JunctionKind.DEAD_END:
+        if graph.kind(node) is not JunctionKind.DEAD_END or node in exclude:
             continue
         for d, rec in graph.openings(node).items():
             if rec.state is OpeningState.DOOR:
@@ -48,7 +49,7 @@ class Explore(Leaf):
 
     TYPE = "explore"
     READS = (keys.OCCUPANCY, keys.POSE, keys.GRAPH, keys.TIME, keys.ROBOT_CONFIG,
-             keys.MOTION_CONFIG, keys.PERCEPTION, keys.GUARD_POINTS)
+             keys.MOTION_CONFIG, keys.PERCEPTION, keys.GUARD_POINTS, keys.WEAK_DOORS)
     WRITES = (keys.COMMAND, keys.TARGET)
     PARAMS = (
         Param("replan_s", float, 1.0, "seconds between plans (also replans when a path ends)",
@@ -130,13 +131,19 @@ class Explore(Leaf):
         if self._plan is None or ended or stuck or now - self._planned_at >= self.p.replan_s:
             previous = self._plan.target if self._plan is not None and not stuck else None
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
-            doors = door_sites(self.get("graph"))
+            weak = self.get("weak_doors", frozenset()) or frozenset()
+            doors = door_sites(self.get("graph"), exclude=weak)
             self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
                               tuple(q for _, q in self._avoid))
             if self._plan is None and self._avoid:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
                 self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous)
+            if self._plan is None and weak:
+                # Nothing else left: the dead ends whose side walls were hardly seen (a door
+                # at the end of a long corridor seen only from its far end).
+                self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
+                                  self._config, previous)
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
