@@ -205,3 +205,36 @@ def test_count_ticks_counts_until_and_keeps_the_count_when_preempted(blackboard)
     assert ticks(leaf, 1) == [Status.SUCCESS]
     forever = CountTicks(remap={"counter": "n"})
     assert ticks(forever, 5) == [Status.RUNNING] * 5 and blackboard.get("/n") == 5
+
+
+def test_get_and_set_reach_the_remapped_location_and_keep_the_access_rules():
+    import py_trees
+
+    from mazebt.bt.leaf import Key, Leaf
+
+    class Probe(Leaf):
+        TYPE = "probe_for_access"
+        READS = (Key("seen", "read only", "int"),)
+        WRITES = (Key("said", "written", "int"),)
+
+        def update(self):
+            return py_trees.common.Status.SUCCESS
+
+    py_trees.blackboard.Blackboard.clear()
+    leaf = Probe(remap={"seen": "elsewhere", "said": "out"})
+    assert leaf.get("seen", 7) == 7                      # not written yet: the default
+    py_trees.blackboard.Blackboard.storage["/elsewhere"] = 3
+    assert leaf.get("seen") == 3
+    leaf.set("said", 5)
+    assert py_trees.blackboard.Blackboard.storage["/out"] == 5 and leaf.get("said") == 5
+    with pytest.raises(AttributeError):
+        leaf.set("seen", 1)                              # read only
+    with pytest.raises(AttributeError):
+        leaf.get("undeclared")
+    py_trees.blackboard.Blackboard.enable_activity_stream()
+    try:                                                 # the activity stream still sees it all
+        leaf.set("said", 6)
+        stream = py_trees.blackboard.Blackboard.activity_stream.data
+        assert any(item.key == "/out" for item in stream)
+    finally:
+        py_trees.blackboard.Blackboard.disable_activity_stream()

@@ -273,6 +273,12 @@ class Leaf(py_trees.behaviour.Behaviour):
                 access=py_trees.common.Access.WRITE,
                 remap_to=absolute_key(remap.get(key.name, key.name)),
             )
+        # Where each declared key lives in the blackboard's storage: the access rights were
+        # checked when the keys were registered, so get and set can go straight to the storage
+        # (py_trees' checks on every access were ~2.5 us each, some 30 times a tick).
+        self._reads = {k.name: absolute_key(remap.get(k.name, k.name))
+                       for k in self.READS + self.WRITES}
+        self._writes = {k.name: absolute_key(remap.get(k.name, k.name)) for k in self.WRITES}
 
     # -- declarations -------------------------------------------------------------------------
 
@@ -336,6 +342,9 @@ class Leaf(py_trees.behaviour.Behaviour):
         Raises:
             AttributeError: the key is not declared in ``READS`` or ``WRITES``.
         """
+        path = self._reads.get(key)
+        if path is not None and py_trees.blackboard.Blackboard.activity_stream is None:
+            return py_trees.blackboard.Blackboard.storage.get(path, default)
         try:
             return getattr(self.blackboard, key)
         except KeyError:
@@ -347,7 +356,11 @@ class Leaf(py_trees.behaviour.Behaviour):
         Raises:
             AttributeError: the key is not declared in ``WRITES``.
         """
-        setattr(self.blackboard, key, value)
+        path = self._writes.get(key)
+        if path is not None and py_trees.blackboard.Blackboard.activity_stream is None:
+            py_trees.blackboard.Blackboard.storage[path] = value
+        else:
+            setattr(self.blackboard, key, value)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, status={self.status.value})"
