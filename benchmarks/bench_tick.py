@@ -7,7 +7,8 @@ real-time factor, simulator included).
 
 Targets: vision + world model + tree + control <= 5 ms at p99 per tick; a run >= 50 x real time.
 
-    python benchmarks/bench_tick.py [--worlds corridor_left maze_simple ...] [--repeat N] [--json FILE]
+    python benchmarks/bench_tick.py [--worlds corridor_left maze_simple ...] [--repeat N]
+                                    [--json FILE] [--plot FILE.png]
 
 With ``--repeat N`` every world runs N times and each figure is the median over the runs (the
 runs are deterministic, only the timings vary); ``realtime_x_wall_max`` is the best run's.
@@ -79,7 +80,11 @@ def measure(world: str, tree: str, seed: int) -> dict:
         "realtime_x_cpu": round(s["time_s"] / cpu_run, 1),
         "realtime_x_wall": s["realtime_factor"],
         "_loop_s": loop_s, "_compute_ms": compute.tolist(),
+        "_stages_ms": {k: ms[k].tolist() for k in STAGES},
     }
+
+
+STAGES = ("io", "vision", "world_model", "tree", "act")
 
 
 def best_of(runs: list[dict]) -> dict:
@@ -88,9 +93,42 @@ def best_of(runs: list[dict]) -> dict:
     n = min(len(r["_loop_s"]) for r in runs)
     loop = np.min([r["_loop_s"][:n] for r in runs], axis=0)
     compute = np.min([r["_compute_ms"][:n] for r in runs], axis=0)
+    stages = {k: float(np.min([r["_stages_ms"][k][:n] for r in runs], axis=0).mean())
+              for k in STAGES}
+    # The rest of a pass: the simulator's stepping, the supervisor's log, the harness's record.
+    stages["simulator_and_rest"] = max(0.0, float(loop.mean()) * 1e3 - sum(stages.values()))
     return {"compute_ms_p99_best": round(float(np.percentile(compute, 99)), 3),
             "realtime_x_best": round(runs[0]["sim_time_s"] * n / len(runs[0]["_loop_s"])
-                                     / float(loop.sum()), 1)}
+                                     / float(loop.sum()), 1),
+            "_stages_best_ms": stages}
+
+
+def plot(rows: list[dict], path: str, period_s: float = 0.1) -> None:
+    """Where a pass of the loop goes, per world and tree: stacked bars of each stage's mean
+    (per-tick minimum over the repeats), against the 50 x line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(rows[0]["_stages_best_ms"])
+    fig, ax = plt.subplots(figsize=(9.5, 0.55 * len(rows) + 1.6))
+    labels = [f"{r['world']} / {r['tree']}" for r in rows]
+    left = np.zeros(len(rows))
+    for name in names:
+        vals = np.array([r["_stages_best_ms"][name] for r in rows])
+        label = {"io": "io (read laser and odometry)"}.get(name, name.replace("_", " "))
+        ax.barh(labels, vals, left=left, label=label)
+        left += vals
+    budget = period_s * 1e3 / 50.0
+    ax.axvline(budget, color="k", ls="--", lw=1)
+    ax.text(budget, len(rows) - 0.4, " 50 x real time", va="bottom", fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("mean time per control tick [ms] (per-tick minimum over the repeats)")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title("Where a control tick goes (simulator included)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main() -> int:
@@ -99,6 +137,7 @@ def main() -> int:
                                                     "maze_simple", "maze_dynamic"])
     ap.add_argument("--repeat", type=int, default=1, help="runs per world (median figures)")
     ap.add_argument("--json", help="also write the rows to this file")
+    ap.add_argument("--plot", help="also draw where a tick goes, per world and tree (PNG)")
     ap.add_argument("--maze-trees", nargs="*", default=["maze"],
                     help="trees run on the maze worlds (default: the default tree)")
     args = ap.parse_args()
@@ -113,8 +152,12 @@ def main() -> int:
                for k, v in runs[0].items() if not k.startswith("_")}
         row["realtime_x_wall_max"] = max(r["realtime_x_wall"] for r in runs)
         row.update(best_of(runs))
+        row.update({f"{k}_ms_best": round(v, 3) for k, v in row["_stages_best_ms"].items()})
         rows.append(row)
-        print(json.dumps(rows[-1]), flush=True)
+        print(json.dumps({k: v for k, v in rows[-1].items() if not k.startswith("_")}), flush=True)
+    if args.plot:
+        plot(rows, args.plot)
+    rows = [{k: v for k, v in r.items() if not k.startswith("_")} for r in rows]
     cols = list(rows[0])
     print("\n| " + " | ".join(cols) + " |\n|" + "---|" * len(cols))
     for r in rows:
