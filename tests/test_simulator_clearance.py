@@ -80,3 +80,24 @@ def test_a_wall_added_by_an_event_counts_at_once():
     assert 0.0 < want < 0.05
     assert s.clearance == pytest.approx(want, abs=1e-9)
     assert s.min_clearance == pytest.approx(want, abs=1e-9)
+
+
+def test_the_few_segments_path_gives_what_the_array_path_gives():
+    import numpy as np
+
+    import mazebt.simulator.geometry as geo
+
+    rng = np.random.default_rng(11)
+    for _ in range(400):
+        n = int(rng.integers(1, 40))
+        start = rng.uniform(-1.0, 1.0, (n, 2))
+        segs = np.column_stack([start, start + rng.normal(0, 0.3, (n, 2))])   # some cross it
+        pose = (float(rng.normal(0, 0.2)), float(rng.normal(0, 0.2)), float(rng.uniform(-4, 4)))
+        few = geo.rectangle_clearance(segs, pose, 0.1, 0.2, 1.0)
+        saved = geo._FEW_SEGMENTS
+        geo._FEW_SEGMENTS = -1                       # the array path for every count
+        try:
+            arrays = geo.rectangle_clearance(segs, pose, 0.1, 0.2, 1.0)
+        finally:
+            geo._FEW_SEGMENTS = saved
+        assert few == pytest.approx(arrays, abs=1e-12)

@@ -156,6 +156,8 @@ def rectangle_clearance(segs: np.ndarray, pose, hx: float, hy: float, radius: fl
     if len(s) == 0:
         return radius
     c, sn = math.cos(th), math.sin(th)
+    if len(s) <= _FEW_SEGMENTS:
+        return _clearance_few(s.tolist(), x, y, c, sn, hx, hy, radius)
     # Segment end points in the rectangle's frame, p' = R(-theta) (p - (x, y)); column 0 holds the
     # first end point of every segment, column 1 the second (whole-array operations: the call
     # count, not the arithmetic, is what costs at a few dozen segments).
@@ -180,6 +182,33 @@ def rectangle_clearance(segs: np.ndarray, pose, hx: float, hy: float, radius: fl
     u = np.minimum(np.maximum(((qx - px1) * ex + (qy - py1) * ey) / len2, 0.0), 1.0)
     to_corner = np.hypot(px1 + u * ex - qx, py1 + u * ey - qy)
     return float(min(to_box.min(), to_corner.min(), radius))
+
+
+_FEW_SEGMENTS = 24   # up to this many near segments, plain floats beat numpy's per-call cost
+
+
+def _clearance_few(segs: list, x: float, y: float, c: float, sn: float, hx: float, hy: float,
+                   radius: float) -> float:
+    """:func:`rectangle_clearance` for a few segments, the same tests segment by segment."""
+    best = radius
+    corners = ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))
+    for x1, y1, x2, y2 in segs:
+        dx1, dy1, dx2, dy2 = x1 - x, y1 - y, x2 - x, y2 - y
+        px1, py1 = c * dx1 + sn * dy1, -sn * dx1 + c * dy1
+        px2, py2 = c * dx2 + sn * dy2, -sn * dx2 + c * dy2
+        ex, ey = px2 - px1, py2 - py1
+        if (min(px1, px2) <= hx and max(px1, px2) >= -hx and min(py1, py2) <= hy
+                and max(py1, py2) >= -hy
+                and abs(ex * py1 - ey * px1) <= hx * abs(ey) + hy * abs(ex)):
+            return 0.0
+        for px, py in ((px1, py1), (px2, py2)):
+            best = min(best, math.hypot(max(abs(px) - hx, 0.0), max(abs(py) - hy, 0.0)))
+        len2 = ex * ex + ey * ey
+        for qx, qy in corners:
+            u = 0.0 if len2 == 0.0 else min(max(((qx - px1) * ex + (qy - py1) * ey) / len2, 0.0),
+                                             1.0)
+            best = min(best, math.hypot(px1 + u * ex - qx, py1 + u * ey - qy))
+    return best
 
 
 def point_segment_distance(px: float, py: float, seg) -> float:
