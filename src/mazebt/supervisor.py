@@ -168,7 +168,10 @@ class Supervisor:
         # Everything built so far (tree, configs, imported modules) lives as long as the loop:
         # move it out of the collector's reach, so a full collection mid-run walks only what
         # the loop itself made (unfrozen, a full one took 40 ms, eight control ticks' budget).
-        gc.collect()
+        # Only the young generations are collected first: a full collection of everything
+        # imported took 31 ms, a tenth of a whole corridor run; old garbage frozen with the rest
+        # is collected after the loop, when it is unfrozen.
+        gc.collect(1)
         gc.freeze()
         try:
             while self.robot.ok() and (max_ticks is None or self.count < max_ticks):
