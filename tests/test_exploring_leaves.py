@@ -71,7 +71,7 @@ def test_a_door_candidate_is_driven_to_then_faced_then_success():
     g = JunctionGraph()
     node = g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
     w = World(_closed_corridor(), pose=(0.0, 0.0, 0.0), graph=g)
-    leaf = Explore()
+    leaf = Explore(door_ask_m=0.0)            # asking from farther is tested below
     assert tick(leaf) == Status.RUNNING and w.w.target.kind == "door"
     w.w.pose = (1.6, 0.0, 0.5)                # arrived, not yet facing the end wall
     assert tick(leaf) == Status.RUNNING
@@ -128,14 +128,14 @@ def test_at_a_door_a_turn_the_guard_stops_still_counts_as_facing_it():
     g = JunctionGraph()
     g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
     w = World(_closed_corridor(), pose=(1.6, 0.0, 0.5), graph=g)
-    leaf = Explore(face_tolerance=0.08, face_blocked=0.7)
+    leaf = Explore(face_tolerance=0.08, face_blocked=0.7, door_ask_m=0.0)
     statuses = []
     for k in range(8):                          # the heading does not change: the turn is held
         w.put(time=0.1 * k)
         statuses.append(tick(leaf))
     assert statuses[:5] == [Status.RUNNING] * 5 and statuses[5] == Status.SUCCESS
     w2 = World(_closed_corridor(), pose=(1.6, 0.0, 1.0), graph=g)   # too far off to count
-    leaf2 = Explore(face_tolerance=0.08, face_blocked=0.7)
+    leaf2 = Explore(face_tolerance=0.08, face_blocked=0.7, door_ask_m=0.0)
     for k in range(8):
         w2.put(time=0.1 * k)
         assert tick(leaf2) == Status.RUNNING
@@ -192,7 +192,7 @@ def test_held_short_of_a_door_candidate_it_asks_from_where_it_stands():
 
     def run(pose, seconds=1.5):
         w = World(_closed_corridor(), pose=pose, graph=g)
-        leaf = Explore(door_reach_m=0.5, door_hold_s=1.0)
+        leaf = Explore(door_reach_m=0.5, door_hold_s=1.0, door_ask_m=0.0)
         out = []
         for k in range(int(seconds * 10) + 1):   # the guard holds the base: the pose stays
             w.put(time=0.1 * k)
@@ -227,3 +227,20 @@ def test_a_weak_door_candidate_is_tried_only_when_nothing_else_is_left():
     tick(leaf)
     assert w2.w.target.kind == "frontier"
     assert [s.node for s in door_sites(g, exclude=frozenset({weak}))] == []
+
+
+def test_in_reach_of_a_door_candidate_it_stops_and_asks_without_driving_in_or_turning():
+    g = JunctionGraph()
+    g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})   # the stand point, 0.4 m before the wall
+
+    def first(pose):
+        w = World(_closed_corridor(), pose=pose, graph=g)
+        status = tick(Explore(door_ask_m=0.45, door_view=1.0))
+        return status, w
+
+    status, w = first((1.25, 0.1, 0.6))              # 0.36 m short, door 0.6 rad off
+    assert status == Status.SUCCESS and w.c.command == STOP
+    status, w = first((1.0, 0.0, 0.0))               # 0.6 m short: drives on
+    assert status == Status.RUNNING and w.c.command.vx > 0.1
+    status, _ = first((1.25, 0.1, 1.4))              # in reach, but the door 1.4 rad off
+    assert status == Status.RUNNING

@@ -110,3 +110,66 @@ def test_wait_door_open_looks_toward_the_targeted_door_when_not_square_to_it():
     assert tick(leaf2) == Status.RUNNING
     b.put(perception=scene(1.5), time=3.0)
     assert tick(leaf2) == Status.RUNNING
+
+
+def _scan_with_door(slid_m: float, near: float = 0.8):
+    """A 1 m wide dead end (end wall ``near`` ahead) whose end wall, a door, has slid
+    ``slid_m`` to the left: beams through the gap reach a wall 1.5 m farther."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    def fn(a):
+        c, s = np.cos(a), np.abs(np.sin(a))
+        with np.errstate(divide="ignore"):
+            y = near * np.tan(a)
+            side = 0.5 / s                            # the side walls, up to the end wall
+            end = near / c
+            beyond = (near + 1.5) / c
+        inside = (c > 0) & (np.abs(y) < 0.5)
+        through = inside & (y < -0.5 + slid_m)
+        return np.where(inside, np.where(through, beyond, end), side)
+
+    return scan_from_points(fn)
+
+
+def test_wait_door_open_sees_a_door_start_to_slide_in_the_scan():
+    # Far from square to it the band ahead is still blocked, but the beams through the gap at
+    # its edge reach farther: open after 0.1 m of sliding (a third of a second).
+    b = Board()
+    b.put(perception=perception(JunctionKind.DEAD_END, distance=0.4, door=True),
+          scan=_scan_with_door(0.0))
+    leaf = WaitDoorOpen(timeout=1.5, slid_beams=5, slid_settle_s=3.0)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=0.2, scan=_scan_with_door(0.0))
+    assert tick(leaf) == Status.RUNNING       # a still scene: nothing grew
+    b.put(time=0.4, scan=_scan_with_door(0.1))
+    assert tick(leaf) == Status.RUNNING and "sliding" in leaf.feedback_message
+    b.put(time=2.0, scan=_scan_with_door(0.6))
+    assert tick(leaf) == Status.RUNNING       # past the timeout, but the door is opening
+    b.put(time=3.4, scan=_scan_with_door(1.0))
+    assert tick(leaf) == Status.SUCCESS and "sliding" in leaf.feedback_message
+
+
+def test_wait_door_open_slid_beams_ignores_a_single_beam_and_can_be_off():
+    import numpy as np
+
+    from mazebt.robot.messages import LaserScan
+
+    b = Board()
+    s0 = _scan_with_door(0.0)
+    b.put(perception=perception(JunctionKind.DEAD_END, distance=0.4, door=True), scan=s0)
+    leaf = WaitDoorOpen(timeout=1.5, slid_beams=5)
+    tick(leaf)
+    spike = np.array(s0.ranges)
+    spike[500:503] += 1.0                      # three beams: a noise burst, not a door
+    b.put(time=0.3, scan=LaserScan(s0.angle_min, s0.angle_max, s0.angle_increment,
+                                   s0.range_min, s0.range_max, spike, 0.3))
+    assert tick(leaf) == Status.RUNNING
+    off = WaitDoorOpen(name="off", timeout=1.5, slid_beams=0)
+    b.put(time=0.0, scan=s0)
+    tick(off)
+    b.put(time=0.4, scan=_scan_with_door(0.3))
+    assert tick(off) == Status.RUNNING
+    b.put(time=1.6)
+    assert tick(off) == Status.FAILURE

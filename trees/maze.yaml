@@ -63,7 +63,9 @@ subtrees:
             name: Ring
           - leaf: wait_door_open
             name: WaitOpen
-            params: {timeout: 3.0}   # a door starts sliding at once (0.3 m/s): 3 s is ample
+            # A door starts sliding at once (0.3 m/s) and the scan shows it within a few ticks
+            # (slid_beams): 1.5 s tells a wall from a door.
+            params: {timeout: 1.5}
           - leaf: door_tried
             name: NoteOpened
             params: {opened: true}

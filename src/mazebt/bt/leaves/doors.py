@@ -7,6 +7,7 @@ so the tree can move on (and the solver marks the place a dead end).
 
 from __future__ import annotations
 
+import numpy as np
 from py_trees.common import Status
 
 from mazebt.bt import keys
@@ -40,20 +41,58 @@ class WaitDoorOpen(Leaf):
     began (a door that opens onto another dead end or a bend). Toward the door is the door
     candidate's facing when the frontier solver targets one (a robot held short of turning
     square to the door still sees it open), else straight ahead.
+
+    It also counts as open when, anywhere in the scan, ``slid_beams`` neighbouring beams that
+    hit something within ``slid_near_m`` when the wait began now reach ``opened_by`` farther (or
+    find no return): the robot stands still, so only a door sliding away changes the scan. That
+    sees a door start to slide within a few ticks, wherever it is (a request opens any door the
+    whole robot is within 1.3 m of, not only the candidate aimed at), so a short ``timeout``
+    tells a wall from a door. It then waits ``slid_settle_s`` more, facing the door: the
+    occupancy grid needs about ten scans to see a wall cell free, and a robot that left at once
+    planned with the door still closed on its map and drove away from it.
     """
 
     TYPE = "wait_door_open"
-    READS = (keys.PERCEPTION, keys.TIME, keys.TARGET, keys.POSE)
+    READS = (keys.PERCEPTION, keys.TIME, keys.TARGET, keys.POSE, keys.SCAN)
     WRITES = (keys.COMMAND,)
     PARAMS = (Param("timeout", float, 8.0, "seconds to wait before giving up", minimum=0.0),
               Param("opened_by", float, 0.3, "growth of the free distance ahead that means the "
                     "door opened [m]", minimum=0.0),
               Param("half_width", float, 0.15, "half width of the band straight ahead whose "
-                    "nearest return is the free distance [m]", minimum=0.0))
+                    "nearest return is the free distance [m]", minimum=0.0),
+              Param("slid_beams", int, 5, "this many neighbouring beams reaching opened_by "
+                    "farther than when the wait began mean a door slid away (0: off)",
+                    minimum=0),
+              Param("slid_near_m", float, 2.0, "... counting only beams that first hit "
+                    "something this near (a door the request can open) [m]", minimum=0.0),
+              Param("slid_settle_s", float, 3.5, "once a door is seen sliding, wait this long "
+                    "for the map to see it open (no timeout meanwhile) [s]", minimum=0.0))
 
     def initialise(self) -> None:
         self._start = self.get("time", 0.0)
         self._front0 = self._front()
+        scan = self.get("scan")
+        self._ranges0 = None if scan is None else self._ranges(scan)
+        self._slid_at: float | None = None
+
+    @staticmethod
+    def _ranges(scan) -> np.ndarray:
+        """The scan's ranges, inf where a beam has no valid return."""
+        return np.where(scan.valid, scan.ranges, np.inf)
+
+    def _slid(self) -> int:
+        """The longest run of neighbouring beams that now reach ``opened_by`` farther than at
+        the start of the wait, among those that first hit within ``slid_near_m``."""
+        scan = self.get("scan")
+        r0 = self._ranges0
+        if self.p.slid_beams == 0 or scan is None or r0 is None or len(scan.ranges) != len(r0):
+            return 0
+        grown = (r0 <= self.p.slid_near_m) & (self._ranges(scan) >= r0 + self.p.opened_by)
+        if not grown.any():
+            return 0
+        # Lengths of the runs of True: the gaps between the indices of the False beams.
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], grown.astype(np.int8), [0]))))
+        return int(np.max(edges[1::2] - edges[::2]))
 
     def _front(self) -> float | None:
         perception = self.get("perception")
@@ -80,7 +119,16 @@ class WaitDoorOpen(Leaf):
                 front >= self._front0 + self.p.opened_by:
             self.feedback_message = f"door open: {front:.2f} m free ahead"
             return Status.SUCCESS
-        waited = self.get("time", 0.0) - self._start
+        now = self.get("time", 0.0)
+        if self._slid_at is None and self.p.slid_beams and self._slid() >= self.p.slid_beams:
+            self._slid_at = now
+        if self._slid_at is not None:
+            if now - self._slid_at >= self.p.slid_settle_s:
+                self.feedback_message = "door open: seen sliding"
+                return Status.SUCCESS
+            self.feedback_message = f"door sliding open, {now - self._slid_at:.1f} s"
+            return Status.RUNNING
+        waited = now - self._start
         if waited >= self.p.timeout:
             self.feedback_message = f"no door opened in {self.p.timeout:.0f} s"
             return Status.FAILURE

@@ -66,6 +66,14 @@ class Explore(Leaf):
               "(within the course's 1.3 m of the door) the robot asks from where it is [m]",
               minimum=0.0),
         Param("door_hold_s", float, 1.0, "... once held still this long [s]", minimum=0.0),
+        Param("door_ask_m", float, 0.45, "this little of the path to a door candidate's stand "
+              "point left (0.4 m before its end wall), with the door within door_view of the "
+              "heading, the robot stops and asks from there: the course's door opens for a "
+              "robot wholly within 1.3 m of it, so driving in and turning square is time lost "
+              "[m] (0: go all the way)", minimum=0.0),
+        Param("door_view", float, 1.0, "... the door's direction at most this far off the "
+              "heading [rad] (the laser sees 2 rad either side: the wait sees it open)",
+              minimum=0.0),
         Param("unturned_s", float, 3.0, "after a turn on the spot is held for half a second, "
               "drive on this long without facing the way [s]", minimum=0.0),
         Param("unturned_speed", float, 0.2, "speed while not facing the way [m/s]", minimum=0.0),
@@ -167,6 +175,11 @@ class Explore(Leaf):
                                 self._plan.clearance)
         self._watch_turn(now, pose, cmd)
         held = self._held.update(now, pose) or 0.0
+        if target.kind == "door" and left < self.p.door_ask_m and abs(math.remainder(
+                target.door.facing_rad - pose[2], math.tau)) <= self.p.door_view:
+            self.set("command", STOP)
+            self.feedback_message = f"in reach of door candidate {target.door.node}"
+            return Status.SUCCESS
         if target.kind == "door" and left < self.p.door_reach_m and held >= self.p.door_hold_s \
                 and abs(math.remainder(target.door.facing_rad - pose[2], math.tau)) < math.pi / 2:
             # The guard keeps the body from the stand point (a narrow dead end): near enough to
