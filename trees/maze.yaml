@@ -43,6 +43,7 @@ subtrees:
         children:
           - leaf: explore
             name: Explore
+            params: {door_ask_m: 0.0}   # drive to the stand point (asking from 0.45 m short cost exits)
           - subtree: try_door
       - sequence: {name: NoWayOut, memory: true}
         children:
@@ -64,8 +65,8 @@ subtrees:
           - leaf: wait_door_open
             name: WaitOpen
             # A door starts sliding at once (0.3 m/s) and the scan shows it within a few ticks
-            # (slid_beams): 1.5 s tells a wall from a door.
-            params: {timeout: 1.5}
+            # (slid_beams), wherever it is: 3 s is ample.
+            params: {timeout: 3.0}
           - leaf: door_tried
             name: NoteOpened
             params: {opened: true}
