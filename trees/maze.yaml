@@ -43,7 +43,6 @@ subtrees:
         children:
           - leaf: explore
             name: Explore
-            params: {door_ask_m: 0.0}   # drive to the stand point (asking from 0.45 m short cost exits)
           - subtree: try_door
       - sequence: {name: NoWayOut, memory: true}
         children:

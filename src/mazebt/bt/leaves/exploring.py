@@ -66,11 +66,12 @@ class Explore(Leaf):
               "(within the course's 1.3 m of the door) the robot asks from where it is [m]",
               minimum=0.0),
         Param("door_hold_s", float, 1.0, "... once held still this long [s]", minimum=0.0),
-        Param("door_ask_m", float, 0.45, "this little of the path to a door candidate's stand "
+        Param("door_ask_m", float, 0.0, "this little of the path to a door candidate's stand "
               "point left (0.4 m before its end wall), with the door within door_view of the "
-              "heading, the robot stops and asks from there: the course's door opens for a "
-              "robot wholly within 1.3 m of it, so driving in and turning square is time lost "
-              "[m] (0: go all the way)", minimum=0.0),
+              "heading, the robot stops and asks from there (the course's door opens for a "
+              "robot wholly within 1.3 m of it); 0: go all the way. 0.45 saved time but cost "
+              "3 exits of 100 (the robot stopped in narrow places it then could not leave) [m]",
+              minimum=0.0),
         Param("door_view", float, 1.0, "... the door's direction at most this far off the "
               "heading [rad] (the laser sees 2 rad either side: the wait sees it open)",
               minimum=0.0),
