@@ -197,7 +197,7 @@ def test_a_world_with_no_way_out_ends_cleanly(tree, tmp_path):
     sim = load_sim_config(overrides=SHORT)
     result = harness.run(closed_box(), tree, seed=0, out=tmp_path, sim_config=sim)
     s = result.summary
-    # no_exit: the maze tree tried every door candidate of the box (1.5 s each) and gave up.
+    # no_exit: the maze tree tried every door candidate of the box and gave up.
     assert s["outcome"] in ("idle", "timeout", "no_exit")
     assert s["success"] is False and s["collisions"] == 0
     assert s["oracle_time_s"] is None and s["time_ratio"] is None
