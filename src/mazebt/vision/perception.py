@@ -8,7 +8,8 @@ openings, and every consumer reads this record; there is no second encoding.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 
@@ -102,17 +103,27 @@ class Quality(str, enum.Enum):
     TOO_FEW_POINTS = "too_few_points"
     NO_STRONG_LINE = "no_strong_line"          # the compass has nothing to align to
     LARGE_MISALIGNMENT = "large_misalignment"  # outside the compass's trusted range
-    NO_CORRIDOR = "no_corridor"                # no centring error (walls not found on both sides)
+
+
+# The fields that come from the world-aligned minimap and its junction analysis (the "scene").
+SCENE_FIELDS = ("junction", "door_candidate", "centre_error_m", "minimap", "wall_left_m",
+                "wall_right_m")
 
 
 @dataclass(frozen=True)
 class Perception:
     """What laser vision made of one scan.
 
+    A record from :meth:`with_scene_deferred` computes its scene fields (:data:`SCENE_FIELDS`)
+    from the same scan the first time any of them is read, once: the frontier tree reads the
+    junction only while it waits at a door, and the analysis was a third of vision's time. Either
+    way the values are those of this scan; the record never changes once read.
+
     Args:
         stamp: time of the scan [s].
         misalignment_rad: compass angle e_z the robot must turn to align with the world, or None.
-        centre_error_m: corridor centring error e_y (positive: centre is to the left), or None.
+        centre_error_m: corridor centring error e_y (positive: centre is to the left), or None
+            when the walls on both sides were not found (no corridor to centre in).
         junction: the nearest decision point.
         door_candidate: the way ahead ends in a wall that may be a door.
         landmarks: walls in view.
@@ -141,6 +152,45 @@ class Perception:
     wall_right_m: float | None = None
     way_out: WayOut | None = None
     points: np.ndarray | None = field(default=None, compare=False, repr=False)
+
+    @classmethod
+    def with_scene_deferred(cls, scene: Callable[[], dict[str, Any]], **now: Any) -> Perception:
+        """A record whose scene fields ``scene()`` computes when one is first read.
+
+        Args:
+            scene: returns a value for each name in :data:`SCENE_FIELDS`.
+            now: every other field.
+        """
+        rec = cls.__new__(cls)
+        for f in cls.__dataclass_fields__.values():
+            if f.name in SCENE_FIELDS:
+                continue
+            value = now.pop(f.name, f.default)
+            if value is MISSING:
+                raise TypeError(f"with_scene_deferred() needs {f.name!r}")
+            object.__setattr__(rec, f.name, value)
+        if now:
+            raise TypeError(f"with_scene_deferred() got unexpected fields {sorted(now)}")
+        object.__setattr__(rec, "_scene", scene)
+        return rec
+
+    def __getattr__(self, name: str) -> Any:
+        # Reached only for an attribute not set: a deferred scene field read for the first time.
+        scene = self.__dict__.get("_scene")
+        if scene is None or name not in SCENE_FIELDS:
+            raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
+        for key, value in scene().items():
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "_scene", None)
+        return self.__dict__[name]
+
+    def __getstate__(self) -> dict[str, Any]:
+        # Pickled whole: the scene's closure holds the scan's arrays and cannot travel.
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for key, value in state.items():
+            object.__setattr__(self, key, value)
 
     def to_json(self) -> dict:
         """The record as JSON-ready data (the ``mazebt perceive`` output)."""

@@ -2,7 +2,8 @@
 
 1. beams and points (dropouts filled), 2. compass e_z, 3. world-aligned minimap,
 4. junction analysis (walls, openings, front, dead end, open space, door), 5. centring e_y,
-6. exit, 7. wall landmarks, 8. a way out seen (a framed gap of no returns). The supervisor
+6. exit, 7. wall landmarks, 8. a way out seen (a framed gap of no returns). Steps 3 to 5 (the
+record's scene) run when a consumer first reads one of their fields. The supervisor
 calls this once per 10 Hz tick, through :class:`Vision`, which hands each scan the last one's
 e_z so that the compass searches only near it.
 Degenerate scans (no valid beam, NaN or inf everywhere, too few points) give quality flags and a
@@ -24,12 +25,15 @@ from mazebt.vision.junctions import Analysis, analyse
 from mazebt.vision.landmarks import extract, from_fits, hough_fits
 from mazebt.vision.minimap import Minimap, build_minimap
 from mazebt.vision.perception import Junction, JunctionKind, Perception, Quality
-from mazebt.vision.points import beams_from_scan
+from mazebt.vision.points import Beams, beams_from_scan
 
 
 def perceive(scan: LaserScan, config: VisionConfig | None = None,
              prior_e_z: float | None = None) -> Perception:
     """What laser vision makes of one scan (see :class:`~mazebt.vision.perception.Perception`).
+
+    Steps 3 to 5 (minimap, junction analysis, centring) run when the record's first scene field
+    is read (:meth:`Perception.with_scene_deferred`), with the same result as run at once.
 
     Args:
         scan: the laser scan.
@@ -40,7 +44,15 @@ def perceive(scan: LaserScan, config: VisionConfig | None = None,
     Returns:
         The immutable perception record.
     """
-    return perceive_detailed(scan, config, prior_e_z)[0]
+    cfg = config or load_vision_config()
+    first = _first_steps(scan, cfg, prior_e_z)
+    if isinstance(first, Perception):
+        return first
+    beams, e_z, flags, lines, min_range = first
+    return Perception.with_scene_deferred(
+        lambda: _scene(beams, e_z, cfg)[0], stamp=scan.stamp, misalignment_rad=e_z,
+        landmarks=lines, quality=flags, min_range_m=min_range, minimap_cell_m=cfg.minimap.cell_m,
+        way_out=way_out(beams, cfg.way_out), points=_points(beams))
 
 
 class Vision:
@@ -70,8 +82,24 @@ class Vision:
 def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
                       prior_e_z: float | None = None
                       ) -> tuple[Perception, Minimap | None, Analysis | None]:
-    """:func:`perceive` plus its intermediate minimap and junction analysis (for plots)."""
+    """:func:`perceive` run whole at once, plus its intermediate minimap and junction analysis
+    (for plots)."""
     cfg = config or load_vision_config()
+    first = _first_steps(scan, cfg, prior_e_z)
+    if isinstance(first, Perception):
+        return first, None, None
+    beams, e_z, flags, lines, min_range = first
+    scene, mm, an = _scene(beams, e_z, cfg)
+    p = Perception(scan.stamp, e_z, landmarks=lines, quality=flags, min_range_m=min_range,
+                   minimap_cell_m=mm.cell, way_out=way_out(beams, cfg.way_out),
+                   points=_points(beams), **scene)
+    return p, mm, an
+
+
+def _first_steps(scan: LaserScan, cfg: VisionConfig, prior_e_z: float | None
+                 ) -> Perception | tuple[Beams, float | None, frozenset[Quality], tuple, float]:
+    """Steps 1, 2 and 7 (points, compass, landmarks), or the whole record of a scan with
+    nothing to analyse (outside the maze, or too few returns)."""
     beams = beams_from_scan(scan, cfg.scan)
     count = beams.count
     # A valid return's range is its point's distance from the laser.
@@ -80,16 +108,15 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
     if is_exit(beams, cfg.exit):
         if count == 0:
             flags.add(Quality.NO_VALID_BEAMS)
-        flags.add(Quality.NO_CORRIDOR)
         return Perception(scan.stamp, None, None, Junction(JunctionKind.EXIT), False, (),
-                          frozenset(flags), min_range), None, None
+                          frozenset(flags), min_range)
     if count < cfg.scan.min_points:
         # Blinded or broken laser: no decision point can be trusted; report a dead end so that
         # nothing drives ahead on it, and say why.
         flags.add(Quality.NO_VALID_BEAMS if count == 0 else Quality.TOO_FEW_POINTS)
-        flags |= {Quality.NO_STRONG_LINE, Quality.NO_CORRIDOR}
+        flags.add(Quality.NO_STRONG_LINE)
         return Perception(scan.stamp, None, None, Junction(JunctionKind.DEAD_END), False, (),
-                          frozenset(flags), min_range), None, None
+                          frozenset(flags), min_range)
     w = math.radians(cfg.compass.world_angle_deg)
     if cfg.landmarks.method == "hough":
         comp, lines = _hough_compass(beams, cfg, w, prior_e_z)
@@ -98,17 +125,18 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
     else:
         comp = compass(beams.x, beams.y, cfg.compass)
         lines = extract(beams, comp.misalignment, w, cfg.landmarks)
-    flags |= comp.flags
-    e_z = comp.misalignment
+    return beams, comp.misalignment, frozenset(flags | comp.flags), lines, min_range
+
+
+def _scene(beams: Beams, e_z: float | None, cfg: VisionConfig
+           ) -> tuple[dict, Minimap, Analysis]:
+    """Steps 3 to 5 (minimap, junction analysis, centring): the record's scene fields."""
     mm = build_minimap(beams, e_z if e_z is not None else 0.0, cfg.minimap)
     an = analyse(mm, cfg.junction, cfg.door)
-    e_y = centre_error(mm, an.wall_left, an.wall_right, cfg.centring)
-    if e_y is None:
-        flags.add(Quality.NO_CORRIDOR)
-    p = Perception(scan.stamp, e_z, e_y, an.junction, an.door_candidate, lines,
-                   frozenset(flags), min_range, mm.grid, mm.cell, an.wall_left, an.wall_right,
-                   way_out(beams, cfg.way_out), _points(beams))
-    return p, mm, an
+    scene = {"junction": an.junction, "door_candidate": an.door_candidate,
+             "centre_error_m": centre_error(mm, an.wall_left, an.wall_right, cfg.centring),
+             "minimap": mm.grid, "wall_left_m": an.wall_left, "wall_right_m": an.wall_right}
+    return scene, mm, an
 
 
 def _hough_compass(beams: Beams, cfg: VisionConfig, w: float, around: float | None
