@@ -319,7 +319,7 @@ def test_a_missing_scan_skips_vision_and_the_world_model():
     sup, robot, task, _ = make(events, world_model=wm, scans=[None])
     rec = sup.tick()
     assert "perceive" not in events and "world_model" not in events
-    assert rec.perception is None
+    assert sup.bb.perception is None
     assert task.seen[0][0] is None
 
 

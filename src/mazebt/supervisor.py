@@ -43,7 +43,9 @@ class StatusChange:
 
 @dataclass
 class TickRecord:
-    """What happened in one tick (kept for logs and statistics)."""
+    """What happened in one tick (kept for logs and statistics). The tick's perception is on the
+    blackboard (``perception``) until the next tick: a run's log holding every scan's record kept
+    78 MB in a 2 608-tick run (peak RSS 206 -> 128 MB)."""
 
     tick: int
     time: float
@@ -51,7 +53,6 @@ class TickRecord:
     command: BaseReference
     door_request: bool
     ms: dict[str, float]
-    perception: Perception | None = None
 
 
 @dataclass
@@ -155,7 +156,7 @@ class Supervisor:
         ms = {"io": (t1 - t0) * 1e3, "vision": (t2 - t1) * 1e3, "world_model": (t3 - t2) * 1e3,
               "tree": (t4 - t3) * 1e3, "act": (t5 - t4) * 1e3}
         ms["total"] = sum(ms.values())
-        record = TickRecord(self.count, bb.time, active, cmd, door, ms, perception)
+        record = TickRecord(self.count, bb.time, active, cmd, door, ms)
         self.log.ticks.append(record)
         self.count += 1
         return record
