@@ -23,7 +23,7 @@ from mazebt.robot.config import load_robot_config
 from mazebt.robot.messages import STOP, BaseReference, Odometry
 from mazebt.robot.protocol import Robot
 from mazebt.supervisor import Supervisor
-from mazebt.vision import perceive as real_perceive
+from mazebt.vision import Vision
 from mazebt.vision.perception import JunctionKind
 
 MS_KEYS = {"io", "vision", "world_model", "tree", "act", "total"}
@@ -152,7 +152,7 @@ def make(events, task=None, guard=None, world_model=None, perceive=None, **robot
     guard = guard or FakeGuard("Safety")
     percepts: list = []
 
-    def fake_perceive(scan):
+    def fake_perceive(scan, odometry):
         events.append("perceive")
         p = perception(JunctionKind.CORRIDOR, distance=float(len(percepts)))
         percepts.append((scan, p))
@@ -239,7 +239,7 @@ def test_a_tree_without_a_safety_guard_is_refused():
     events: list = []
     root = parallel(Recorder(events, STOP), Steps("Other", 3))
     with pytest.raises(ValueError, match="safety_guard"):
-        Supervisor(FakeRobot(events), root, lambda s: perception())
+        Supervisor(FakeRobot(events), root, lambda s, o: perception())
 
 
 def test_per_tick_timing_statistics():
@@ -285,7 +285,7 @@ def test_no_snapshots_when_disabled():
     events: list = []
     robot = FakeRobot(events)
     sup = Supervisor(robot, parallel(Recorder(events, STOP), FakeGuard("Safety")),
-                     lambda s: perception(), snapshot=False)
+                     lambda s, o: perception(), snapshot=False)
     sup.tick()
     assert sup.log.snapshots == []
     assert sup.log.ticks[0].active == "Pico/Task"
@@ -329,7 +329,7 @@ def test_the_shipped_corridor_tree_runs_on_the_fake_robot():
     robot = FakeRobot(events, scans=[scan_corridor(1.0)])
     py_trees.blackboard.Blackboard.clear()
     root = build(load_tree(resolve_tree("corridor")), clock=robot.now)
-    sup = Supervisor(robot, root, real_perceive)
+    sup = Supervisor(robot, root, Vision())
     log = sup.run(max_ticks=10)
     assert len(log.ticks) == 10
     assert log.ticks[-1].active.endswith("FollowCorridor")

@@ -112,3 +112,38 @@ def test_a_wrong_prior_falls_back_to_the_full_search():
     scan = exact_scan(world, (0.0, 0.0, math.radians(5)))
     wrong = perceive(scan, CFG, prior_e_z=math.radians(40.0))   # no wall near 40 deg
     assert wrong.misalignment_rad == pytest.approx(perceive(scan, CFG).misalignment_rad)
+
+
+def test_vision_with_odometry_fits_at_the_predicted_angle_and_agrees_with_the_search():
+    from mazebt.robot.messages import Odometry
+    from mazebt.vision import Vision, perceive
+
+    world = junction_world({"left", "right"}, w=0.8, ws=1.0)
+    vision = Vision(CFG)
+    err_full, err_tracked = [], []
+    for k, deg in enumerate(np.linspace(-20.0, 60.0, 25)):   # 3.3 deg a scan, through the fold
+        pose = (1.2, -0.1, math.radians(deg))
+        scan = sim_scan(world, pose, sigma=0.02, dropout=0.02, seed=k)
+        full = perceive(scan, CFG)
+        tracked = vision(scan, Odometry(*pose, stamp=scan.stamp))
+        # The fit starts from another angle than the search's: as close to the truth.
+        for errs, p in ((err_full, full), (err_tracked, tracked)):
+            errs.append(math.degrees(fold(p.misalignment_rad + math.radians(deg), math.pi / 2)))
+        assert len(tracked.landmarks) == len(full.landmarks)
+    assert max(map(abs, err_tracked)) < 0.3
+    assert np.sqrt(np.mean(np.square(err_tracked))) <= 1.2 * np.sqrt(np.mean(np.square(err_full)))
+
+
+def test_odometry_that_lies_about_a_turn_falls_back_to_the_search():
+    from mazebt.robot.messages import Odometry
+    from mazebt.vision import Vision, perceive
+
+    world = junction_world({"front"}, w=1.0)
+    vision = Vision(CFG)
+    first = exact_scan(world, (0.0, 0.0, math.radians(5)))
+    vision(first, Odometry(0.0, 0.0, 0.0, stamp=0.0))
+    # Odometry says 35 deg turned; the robot did not turn: nothing is found at the prediction.
+    scan = exact_scan(world, (0.0, 0.0, math.radians(5)))
+    p = vision(scan, Odometry(0.0, 0.0, math.radians(35.0), stamp=0.1))
+    assert p.misalignment_rad == pytest.approx(perceive(scan, CFG).misalignment_rad)
+    assert p.misalignment_rad == pytest.approx(math.radians(-5.0), abs=math.radians(0.05))

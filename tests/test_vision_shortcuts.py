@@ -41,3 +41,34 @@ def test_the_square_pretest_never_rejects_a_window_that_holds_enough(seed):
     band = np.zeros((12, 12), dtype=bool)
     band[:, 4:7] = True
     assert not _may_hold_square(band, 5, 0.9 * 25)
+
+
+def test_a_deferred_scene_is_the_scene_computed_at_once():
+    import math
+    import pickle
+
+    from test_vision_scenes import junction_world, sim_scan
+
+    from mazebt.vision import load_vision_config, perceive
+    from mazebt.vision.perception import SCENE_FIELDS
+    from mazebt.vision.pipeline import perceive_detailed
+
+    cfg = load_vision_config()
+    world = junction_world({"left", "front"}, w=1.0, ws=0.8)
+    scan = sim_scan(world, (0.4, 0.05, math.radians(4)), sigma=0.01, dropout=0.02, seed=3)
+    lazy, whole = perceive(scan, cfg), perceive_detailed(scan, cfg)[0]
+    assert "_scene" in lazy.__dict__ and lazy.__dict__["_scene"] is not None
+    assert lazy.misalignment_rad == whole.misalignment_rad   # no scene needed for this
+    assert lazy.__dict__["_scene"] is not None
+    assert lazy.junction == whole.junction                    # the first read runs it, once
+    assert lazy.__dict__["_scene"] is None
+    for name in SCENE_FIELDS:
+        a, b = getattr(lazy, name), getattr(whole, name)
+        assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
+    assert lazy == whole
+    again = pickle.loads(pickle.dumps(perceive(scan, cfg)))   # pickled whole
+    assert again == whole and again.door_candidate == whole.door_candidate
+    with pytest.raises(AttributeError):
+        lazy.no_such_field
+    with pytest.raises(Exception):
+        lazy.junction = None                                  # still frozen

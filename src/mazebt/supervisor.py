@@ -73,7 +73,8 @@ class Supervisor:
     Args:
         robot: any implementation of the robot protocol.
         root: the tree's root behaviour (built from YAML by :mod:`mazebt.bt.loader`).
-        perceive: laser vision, ``perceive(scan) -> Perception``.
+        perceive: laser vision, ``perceive(scan, odometry) -> Perception`` (odometry read with
+            the scan, or None).
         robot_config: limits, footprint and gains (default: the packaged robot.yaml).
         motion_config: motion-skill parameters (default: the packaged motion.yaml).
         world_model: optional :class:`~mazebt.world_model.model.WorldModel` (anything with
@@ -131,7 +132,7 @@ class Supervisor:
         scan = self.robot.read_laser()
         odom = self.robot.read_odometry()
         t1 = time.perf_counter()
-        perception = self.perceive(scan) if scan is not None else None
+        perception = self.perceive(scan, odom) if scan is not None else None
         t2 = time.perf_counter()
         bb = self.bb
         bb.scan, bb.odometry, bb.perception = scan, odom, perception

@@ -39,6 +39,7 @@ class CompassConfig:
     large_misalignment_deg: float
     track_half_deg: float
     track_full_every: int
+    track_odometry: bool
 
 
 @dataclass(frozen=True)
@@ -135,6 +136,7 @@ INTEGERS = {"vote_stride", "track_full_every", "dropout_neighbours", "min_points
             "min_line_points", "max_lines",
             "min_beams"}
 RANGES = {"wall_window_m", "window_m"}          # [lo, hi] pairs
+BOOLEANS = {"track_odometry"}
 FRACTIONS = {"open_space_free_fraction", "max_fraction", "wall_seen_fraction"}
 SIGNED = {"mouth_offset_m"}
 METHODS = ("split_merge", "hough")
@@ -167,6 +169,11 @@ def parse_vision_config(data: Any, source: yamlsource.Source) -> VisionConfig:
                 x = c.integer(path, v, minimum=0 if k == "dropout_neighbours" else 1)
                 if x is not None:
                     vals[k] = x
+            elif k in BOOLEANS:
+                if isinstance(v, bool):
+                    vals[k] = v
+                else:
+                    c.fail(path, f"expected true or false, got {v!r}")
             elif k in RANGES:
                 seq = c.sequence(path, v, 2)
                 if seq is not None:

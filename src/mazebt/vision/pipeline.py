@@ -16,9 +16,10 @@ import math
 
 import numpy as np
 
-from mazebt.robot.messages import LaserScan
+from mazebt.robot.messages import LaserScan, Odometry
 from mazebt.vision.centring import centre_error, is_exit
-from mazebt.vision.compass import CompassResult, coarse_angle, compass, refine_angle, trust_points
+from mazebt.vision.compass import (CompassResult, coarse_angle, compass, fold, refine_angle,
+                                   trust_points)
 from mazebt.vision.config import VisionConfig, load_vision_config
 from mazebt.vision.gaps import way_out
 from mazebt.vision.junctions import Analysis, analyse
@@ -29,7 +30,7 @@ from mazebt.vision.points import Beams, beams_from_scan
 
 
 def perceive(scan: LaserScan, config: VisionConfig | None = None,
-             prior_e_z: float | None = None) -> Perception:
+             prior_e_z: float | None = None, prior_exact: bool = False) -> Perception:
     """What laser vision makes of one scan (see :class:`~mazebt.vision.perception.Perception`).
 
     Steps 3 to 5 (minimap, junction analysis, centring) run when the record's first scene field
@@ -40,12 +41,14 @@ def perceive(scan: LaserScan, config: VisionConfig | None = None,
         config: vision settings (the packaged defaults when None).
         prior_e_z: the misalignment of a scan a moment ago, if known: the compass then searches
             only near it (``compass.track_half_deg``), and everywhere if nothing is found there.
+        prior_exact: ``prior_e_z`` is this scan's e_z predicted (from odometry): the walls are
+            fit at it without a search, and searched for everywhere if none is found there.
 
     Returns:
         The immutable perception record.
     """
     cfg = config or load_vision_config()
-    first = _first_steps(scan, cfg, prior_e_z)
+    first = _first_steps(scan, cfg, prior_e_z, prior_exact)
     if isinstance(first, Perception):
         return first
     beams, e_z, flags, lines, min_range = first
@@ -58,9 +61,11 @@ def perceive(scan: LaserScan, config: VisionConfig | None = None,
 class Vision:
     """Laser vision for a control loop: :func:`perceive` with compass tracking.
 
-    Each scan's compass search starts from the last scan's e_z (the only state kept); every
-    ``compass.track_full_every``-th scan searches all angles, so a wrong lock cannot last.
-    Calling it is ``perceive(scan)``.
+    Each scan's compass starts from the last scan's e_z (the only state kept, with the heading
+    odometry had then). Given odometry (``compass.track_odometry``), that e_z less the heading
+    turned since is this scan's e_z to a few hundredths of a degree, and the walls are fit there
+    without a search; without, the search covers only ``compass.track_half_deg`` around it.
+    Every ``compass.track_full_every``-th scan searches all angles, so a wrong lock cannot last.
 
     Args:
         config: vision settings (the packaged defaults when None).
@@ -69,13 +74,22 @@ class Vision:
     def __init__(self, config: VisionConfig | None = None) -> None:
         self.config = config or load_vision_config()
         self._prior: float | None = None
+        self._heading: float | None = None
         self._count = 0
 
-    def __call__(self, scan: LaserScan) -> Perception:
-        full = self._count % self.config.compass.track_full_every == 0
+    def __call__(self, scan: LaserScan, odometry: Odometry | None = None) -> Perception:
+        """The perception of ``scan``; ``odometry`` read with it, when there is one."""
+        cc = self.config.compass
+        full = self._count % cc.track_full_every == 0
         self._count += 1
-        p = perceive(scan, self.config, None if full else self._prior)
-        self._prior = p.misalignment_rad
+        prior, exact = (None, False) if full else (self._prior, False)
+        heading = odometry.a if odometry is not None else None
+        if prior is not None and cc.track_odometry and heading is not None and \
+                self._heading is not None:
+            # Turned left by d, the robot must turn d further right to align: e_z falls by d.
+            prior, exact = prior - math.remainder(heading - self._heading, math.tau), True
+        p = perceive(scan, self.config, prior, exact)
+        self._prior, self._heading = p.misalignment_rad, heading
         return p
 
 
@@ -85,7 +99,7 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
     """:func:`perceive` run whole at once, plus its intermediate minimap and junction analysis
     (for plots)."""
     cfg = config or load_vision_config()
-    first = _first_steps(scan, cfg, prior_e_z)
+    first = _first_steps(scan, cfg, prior_e_z, False)
     if isinstance(first, Perception):
         return first, None, None
     beams, e_z, flags, lines, min_range = first
@@ -96,7 +110,7 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
     return p, mm, an
 
 
-def _first_steps(scan: LaserScan, cfg: VisionConfig, prior_e_z: float | None
+def _first_steps(scan: LaserScan, cfg: VisionConfig, prior_e_z: float | None, exact: bool
                  ) -> Perception | tuple[Beams, float | None, frozenset[Quality], tuple, float]:
     """Steps 1, 2 and 7 (points, compass, landmarks), or the whole record of a scan with
     nothing to analyse (outside the maze, or too few returns)."""
@@ -119,7 +133,7 @@ def _first_steps(scan: LaserScan, cfg: VisionConfig, prior_e_z: float | None
                           frozenset(flags), min_range)
     w = math.radians(cfg.compass.world_angle_deg)
     if cfg.landmarks.method == "hough":
-        comp, lines = _hough_compass(beams, cfg, w, prior_e_z)
+        comp, lines = _hough_compass(beams, cfg, w, prior_e_z, exact)
         if comp.misalignment is None and prior_e_z is not None:
             comp, lines = _hough_compass(beams, cfg, w, None)   # nothing near the prior
     else:
@@ -139,12 +153,16 @@ def _scene(beams: Beams, e_z: float | None, cfg: VisionConfig
     return scene, mm, an
 
 
-def _hough_compass(beams: Beams, cfg: VisionConfig, w: float, around: float | None
-                   ) -> tuple[CompassResult, tuple]:
+def _hough_compass(beams: Beams, cfg: VisionConfig, w: float, around: float | None,
+                   exact: bool = False) -> tuple[CompassResult, tuple]:
     """The compass and the wall landmarks from one line search over all points at the coarse
-    angle; the compass keeps the pieces inside its trust area."""
-    xt, yt = trust_points(beams.x, beams.y, cfg.compass)
-    e1, cflags, votes = coarse_angle(xt, yt, cfg.compass, around)
+    angle (``around`` itself when ``exact``); the compass keeps the pieces inside its trust
+    area."""
+    if exact and around is not None:
+        e1, votes = float(fold(around, w)), 0
+    else:
+        xt, yt = trust_points(beams.x, beams.y, cfg.compass)
+        e1, cflags, votes = coarse_angle(xt, yt, cfg.compass, around)
     if e1 is None:
         return CompassResult(None, cflags, votes=votes), ()
     f = hough_fits(beams, e1, w, cfg.landmarks)

@@ -23,6 +23,9 @@ compass:
                             # this far either side of the last scan's e_z; the base turns at
                             # most 1.2 rad/s x 0.1 s = 6.9 deg a scan (45 or more: no tracking)
   track_full_every: 10      # ... and every n-th scan, or when the band has no wall, searches all
+  track_odometry: true      # given odometry, a tracked scan skips the Hough vote: the walls are
+                            # fit at the last e_z less the heading odometry turned since (a few
+                            # hundredths of a degree off), and searched for as above if none is
 
 minimap:
   cell_m: 0.05              # x-y accuracy of the world-aligned grid
