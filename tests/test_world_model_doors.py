@@ -56,6 +56,28 @@ def test_vision_door_candidate_is_noted_once_where_the_robot_would_stand():
     assert wm.occupancy is None
 
 
+@pytest.mark.parametrize("every, analysed", [(0, 0), (1, 6), (2, 3)])
+def test_vision_doors_are_read_every_nth_scan_only(every, analysed):
+    """Reading vision's door candidate runs its junction analysis: only every n-th scan."""
+    from mazebt.vision.perception import Junction, Perception
+
+    wm = _model(vision_doors_every=every)
+    runs = []
+
+    def scene():
+        runs.append(1)
+        return {"junction": Junction(K.DEAD_END, frozenset(), 0.7), "door_candidate": True,
+                "centre_error_m": None, "minimap": None, "wall_left_m": None,
+                "wall_right_m": None}
+
+    scan = scan_corridor(1.0)
+    for k in range(6):
+        p = Perception.with_scene_deferred(scene, stamp=0.1 * k, misalignment_rad=0.0)
+        wm.update(p, Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+    assert len(runs) == analysed
+    assert len(_doors(wm)) == (1 if every else 0)
+
+
 def test_without_occupancy_no_grid_and_no_door_nodes_are_kept():
     # The junction-graph trees: their graph holds only the junctions they record themselves.
     wm = _model(occupancy=False)

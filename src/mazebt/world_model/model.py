@@ -59,7 +59,7 @@ class WorldModelConfig:
     door_stand_m: float
     door_side_seen: float
     door_wall_gap_m: float
-    vision_doors: bool
+    vision_doors_every: int
 
 
 def load_world_model_config(path: str | Path | None = None) -> WorldModelConfig:
@@ -78,9 +78,9 @@ def _load(path: Path) -> WorldModelConfig:
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
                                "occupancy_every", "door_merge_m", "door_search_every",
                                "door_search_radius_m", "door_search_full_every", "door_stand_m",
-                               "door_side_seen", "door_wall_gap_m", "vision_doors"])
+                               "door_side_seen", "door_wall_gap_m", "vision_doors_every"])
     c.raise_if_any()
-    for key in ("localisation", "occupancy", "vision_doors"):
+    for key in ("localisation", "occupancy"):
         if not isinstance(top[key], bool):
             c.fail((key,), "expected true or false")
     gain = c.number(("compass_gain",), top["compass_gain"], minimum=0.0, maximum=1.0)
@@ -93,9 +93,10 @@ def _load(path: Path) -> WorldModelConfig:
     full = c.integer(("door_search_full_every",), top["door_search_full_every"], minimum=1)
     side = c.number(("door_side_seen",), top["door_side_seen"], minimum=0.0, maximum=1.0)
     gap = c.number(("door_wall_gap_m",), top["door_wall_gap_m"], minimum=0.0)
+    vision_every = c.integer(("vision_doors_every",), top["vision_doors_every"], minimum=0)
     c.raise_if_any()
     return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], occ_every, merge,
-                            every, radius, full, stand, side, gap, top["vision_doors"])
+                            every, radius, full, stand, side, gap, vision_every)
 
 
 class WorldModel:
@@ -204,7 +205,10 @@ class WorldModel:
                 self._start_door_search()
             elif self._door_facings and (every == 1 or (self._scans - 1) % every != 0):
                 self._search_doors(self._door_window, (self._door_facings.pop(0),))
-        if self.config.occupancy and self.config.vision_doors:
+        every_v = self.config.vision_doors_every
+        if self.config.occupancy and every_v and self._scans % every_v == 0:
+            # On the ticks that fold in no scan (with the defaults): reading the door candidate
+            # runs vision's junction analysis.
             self._note_door(perception)
         self.bb.pose = self.pose
         self.bb.odometry_m = self.odometry_m
