@@ -5,6 +5,7 @@ All are immutable: a message is a record of one moment, never updated in place.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,17 +40,22 @@ class LaserScan:
         r.setflags(write=False)
         object.__setattr__(self, "ranges", r)
 
-    @property
+    # Computed once per scan (read-only): vision, the guard and the world model each ask.
+    @functools.cached_property
     def angles(self) -> np.ndarray:
-        """Beam angles [rad] in the robot frame."""
-        return self.angle_min + self.angle_increment * np.arange(len(self.ranges))
+        """Beam angles [rad] in the robot frame (read-only)."""
+        a = self.angle_min + self.angle_increment * np.arange(len(self.ranges))
+        a.setflags(write=False)
+        return a
 
-    @property
+    @functools.cached_property
     def valid(self) -> np.ndarray:
-        """Mask of beams with a valid return."""
+        """Mask of beams with a valid return (read-only)."""
         r = self.ranges
         with np.errstate(invalid="ignore"):
-            return np.isfinite(r) & (r >= self.range_min) & (r <= self.range_max)
+            v = np.isfinite(r) & (r >= self.range_min) & (r <= self.range_max)
+        v.setflags(write=False)
+        return v
 
 
 @dataclass(frozen=True)
