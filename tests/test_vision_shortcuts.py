@@ -72,3 +72,22 @@ def test_a_deferred_scene_is_the_scene_computed_at_once():
         lazy.no_such_field
     with pytest.raises(Exception):
         lazy.junction = None                                  # still frozen
+
+
+def test_outside_is_the_exit_kind_and_reads_no_deferred_scene():
+    import math
+
+    from test_vision_scenes import junction_world, sim_scan
+
+    from mazebt.robot.messages import LaserScan
+    from mazebt.vision import load_vision_config, perceive
+    from mazebt.vision.perception import JunctionKind
+
+    cfg = load_vision_config()
+    world = junction_world({"left", "front"}, w=1.0, ws=0.8)
+    inside = perceive(sim_scan(world, (0.4, 0.05, math.radians(4)), sigma=0.01, seed=1), cfg)
+    assert inside.outside is False
+    assert inside.__dict__["_scene"] is not None          # not run for it
+    assert inside.junction.kind is not JunctionKind.EXIT
+    out = perceive(LaserScan(-2.0, 2.0, 0.004, 0.01, 10.0, np.full(1001, np.inf), 0.0), cfg)
+    assert out.outside and out.junction.kind is JunctionKind.EXIT

@@ -174,6 +174,14 @@ class Perception:
         object.__setattr__(rec, "_scene", scene)
         return rec
 
+    @property
+    def outside(self) -> bool:
+        """Whether the robot is outside the maze (``junction.kind`` is EXIT), read without running
+        a deferred scene: vision decides "outside" before the scene, so such a record is not."""
+        if self.__dict__.get("_scene") is not None:
+            return False
+        return self.junction.kind is JunctionKind.EXIT
+
     def __getattr__(self, name: str) -> Any:
         # Reached only for an attribute not set: a deferred scene field read for the first time.
         scene = self.__dict__.get("_scene")

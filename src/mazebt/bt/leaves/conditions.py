@@ -90,7 +90,7 @@ class ExitSeen(_PerceptionCondition):
     TYPE = "exit_seen"
 
     def holds(self, perception: Perception) -> bool:
-        return perception.junction.kind is JunctionKind.EXIT
+        return perception.outside
 
 
 @register
