@@ -16,6 +16,6 @@ door_stand_m: 0.40    # a door candidate's stand point is this far in front of i
 door_side_seen: 0.3   # of a grid pocket's side wall, this share must be seen occupied (vision.yaml's
                       # door.wall_seen_fraction is the share that must not be seen free)
 door_wall_gap_m: 0.15 # a pocket's end wall may be unknown this far (a door seen once, from afar) [m]
-vision_doors_every: 2  # every n-th scan, vision's door candidate ahead also becomes a door
+vision_doors_every: 5  # every n-th scan, vision's door candidate ahead also becomes a door
                       # node (0: only the grid's pockets do). Reading it runs vision's junction
                       # analysis (0.35 ms); never: 102 of 104 suite worlds exited, against 103
