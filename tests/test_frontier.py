@@ -156,3 +156,33 @@ def test_a_door_onto_known_space_comes_after_one_onto_the_unknown():
     # Without the known-space term the nearer (west) door would be first.
     flat = dataclasses.replace(cfg, door_known_cost_m=0.0)
     assert plan(g, (-0.1, 0.0), math.pi, doors=(west, east), config=flat).target.door is west
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_cost_graph_is_the_one_scipy_builds_from_its_edges(seed):
+    """_dijkstra builds the CSR arrays itself; the plain sparse route gives the same costs."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    from mazebt.solving.frontier import _STEPS, _dijkstra
+
+    rng = np.random.default_rng(seed)
+    rows, cols, h = 23, 31, 0.05
+    trav = rng.random((rows, cols)) < 0.7
+    factor = 1.0 + rng.random((rows, cols))
+    source = int(np.flatnonzero(trav.ravel())[0])
+    dist, pred = _dijkstra(trav, factor, source, h)
+    ids = np.arange(rows * cols).reshape(rows, cols)
+    a, b, w = [], [], []
+    for y in range(rows):
+        for x in range(cols):
+            for dy, dx, length in _STEPS:
+                if trav[y, x] and 0 <= y + dy < rows and 0 <= x + dx < cols and \
+                        trav[y + dy, x + dx]:
+                    a.append(ids[y, x])
+                    b.append(ids[y + dy, x + dx])
+                    w.append(length * h * 0.5 * (factor[y, x] + factor[y + dy, x + dx]))
+    m = coo_matrix((w, (a, b)), shape=(rows * cols,) * 2).tocsr()
+    ref, _ = dijkstra(m, directed=False, indices=source, return_predecessors=True)
+    assert np.allclose(dist, ref, rtol=0, atol=1e-12, equal_nan=True)
+    assert np.isinf(dist).sum() == np.isinf(ref).sum()
