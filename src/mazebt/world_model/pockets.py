@@ -118,8 +118,8 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
                         axis=1)
     # Side walls: cells not seen free (a side wall seen only at a grazing angle is often
     # unknown in places; a free row beside the run is an opening, not a wall).
-    oi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(~f, axis=1, dtype=np.int32)],
-                        axis=1)
+    # (every cell is free or not: the running count of the others is the column less fi)
+    oi = np.arange(cols + 1, dtype=np.int32) - fi
     c = np.arange(k + 2, cols)
     # The interior F[r, c-k-1 .. c-2]: no occupied cell and at least interior_free of it seen
     # free (a few unknown cells between beams must not break the end wall's run).
@@ -167,11 +167,14 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     below = np.maximum(pad[sr, sc], pad[sr + 1, sc])          # rows r0-2, r0-1
     above = np.maximum(pad[er + 3, sc], pad[er + 4, sc])      # rows r1+1, r1+2
     walled = (below >= side_fraction) & (above >= side_fraction)
-    seen = np.zeros((rows, cols), dtype=np.float32)
-    seen[:, c] = (ocum[:, c] - ocum[:, c - k]) / k
-    pad = np.vstack([np.zeros((2, cols), np.float32), seen, np.zeros((2, cols), np.float32)])
-    strong = walled & (np.maximum(pad[sr, sc], pad[sr + 1, sc]) >= side_occupied) & \
-        (np.maximum(pad[er + 3, sc], pad[er + 4, sc]) >= side_occupied)
+    # Seen-occupied share of cells c-k .. c-1, only in the rows beside each run (the side walls).
+    def seen(r: np.ndarray) -> np.ndarray:
+        ok = (r >= 0) & (r < rows) & (sc >= k + 2)
+        rr, cc = np.where(ok, r, 0), np.where(ok, sc, k)
+        return np.where(ok, ((ocum[rr, cc] - ocum[rr, cc - k]) / k).astype(np.float32), 0.0)
+
+    strong = walled & (np.maximum(seen(sr - 2), seen(sr - 1)) >= side_occupied) & \
+        (np.maximum(seen(er + 1), seen(er + 2)) >= side_occupied)
     keep = walled if weak else strong
     for r0, r1, col, st in zip(sr[keep], er[keep], sc[keep], strong[keep]):
         yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1), bool(st)
