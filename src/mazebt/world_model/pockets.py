@@ -129,13 +129,21 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     occ_n = ocum[:, c - 1] - ocum[:, c - k - 1]
     face = np.zeros_like(o)
     face[:, c] = o[:, c] & (occ_n == 0) & (free_n >= interior_free * k)
-    # Side-wall share of cells c-k .. c-1 per row, for every column.
-    side = np.zeros((rows, cols), dtype=np.float32)
-    side[:, c] = (oi[:, c] - oi[:, c - k]) / k
+
+    def share(cum: np.ndarray, r: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """Share of the cells col-k .. col-1 of row r that ``cum`` counts (float32; 0 outside
+        the window and left of the columns searched), at the given cells only."""
+        ok = (r >= 0) & (r < rows) & (col >= k + 2)
+        rr, cc = np.where(ok, r, 0), np.where(ok, col, k)
+        return np.where(ok, ((cum[rr, cc] - cum[rr, cc - k]) / k).astype(np.float32),
+                        np.float32(0.0))
+
     # A one-row gap in a face run is noise unless that row is a side wall (a thin wall between
-    # two pockets must keep them apart).
-    gap = ~face[1:-1] & face[:-2] & face[2:] & (side[1:-1] < side_fraction)
-    face[1:-1] |= gap
+    # two pockets must keep them apart). Side wall: the share of cells not seen free.
+    gr, gc = np.nonzero(~face[1:-1] & face[:-2] & face[2:])
+    gr += 1
+    gap = share(oi, gr, gc) < side_fraction
+    face[gr[gap], gc[gap]] = True
     # Up to ``bridge`` end-wall cells still unknown (hit once, seen from afar) with the interior
     # free in front of them extend a run of face cells, between two runs or up to a side wall
     # (which the side-wall test below then requires).
@@ -163,18 +171,12 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     n = er - sr + 1
     ok = (n >= lo) & (n <= hi)
     sc, sr, er = sc[ok], sr[ok], er[ok]
-    pad = np.vstack([np.zeros((2, cols), np.float32), side, np.zeros((2, cols), np.float32)])
-    below = np.maximum(pad[sr, sc], pad[sr + 1, sc])          # rows r0-2, r0-1
-    above = np.maximum(pad[er + 3, sc], pad[er + 4, sc])      # rows r1+1, r1+2
+    # The two rows on either side of each run: side walls (not free), and seen occupied.
+    below = np.maximum(share(oi, sr - 2, sc), share(oi, sr - 1, sc))
+    above = np.maximum(share(oi, er + 1, sc), share(oi, er + 2, sc))
     walled = (below >= side_fraction) & (above >= side_fraction)
-    # Seen-occupied share of cells c-k .. c-1, only in the rows beside each run (the side walls).
-    def seen(r: np.ndarray) -> np.ndarray:
-        ok = (r >= 0) & (r < rows) & (sc >= k + 2)
-        rr, cc = np.where(ok, r, 0), np.where(ok, sc, k)
-        return np.where(ok, ((ocum[rr, cc] - ocum[rr, cc - k]) / k).astype(np.float32), 0.0)
-
-    strong = walled & (np.maximum(seen(sr - 2), seen(sr - 1)) >= side_occupied) & \
-        (np.maximum(seen(er + 1), seen(er + 2)) >= side_occupied)
+    strong = walled & (np.maximum(share(ocum, sr - 2, sc), share(ocum, sr - 1, sc)) >= side_occupied) \
+        & (np.maximum(share(ocum, er + 1, sc), share(ocum, er + 2, sc)) >= side_occupied)
     keep = walled if weak else strong
     for r0, r1, col, st in zip(sr[keep], er[keep], sc[keep], strong[keep]):
         yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1), bool(st)
