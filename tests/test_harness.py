@@ -32,7 +32,7 @@ KEYS = {
     "tick_ms_p99": float,
 }
 FILES = ("summary.json", "trajectory.png", "tree.txt", "tree.dot", "ticks.log", "snapshots.txt",
-         "trajectory.csv")
+         "trajectory.csv", "ticks.csv")
 WALL_CLOCK = {"tick_ms_mean", "tick_ms_p99", "wall_time_s", "realtime_factor"}
 PERIOD = load_robot_config().period
 SHORT = {"rules": {"time_limit_s": 20.0}}
@@ -138,6 +138,19 @@ def test_trajectory_csv_holds_truth_and_odometry_per_tick(corridor_run):
     assert np.all(np.diff(data[:, 0]) > 0)
     np.testing.assert_allclose(data[:, :4], result.trajectory, atol=1e-4)
     assert data[0, 1:3] == pytest.approx([0.0, 0.0], abs=1e-4)
+
+
+def test_ticks_csv_holds_the_request_and_what_the_guard_sent_per_tick(corridor_run):
+    result, out, _ = corridor_run
+    with open(out / "ticks.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(result.log.ticks)
+    for row, rec in zip(rows, result.log.ticks):
+        assert row["active"] == rec.active.split("/")[-1]
+        assert float(row["vx"]) == pytest.approx(rec.command.vx, abs=1e-4)
+        assert float(row["req_vx"]) == pytest.approx(rec.request.vx, abs=1e-4)
+        assert row["feedback"] == rec.feedback
+    assert any(r["active"] == "FollowCorridor" and float(r["req_vx"]) > 0 for r in rows)
 
 
 # ---- determinism, no way out, errors ----------------------------------------------------------

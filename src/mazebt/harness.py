@@ -7,6 +7,7 @@ robot software never sees what the harness sees.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import json
 import math
@@ -217,7 +218,8 @@ def _summary(world, world_path, tree_path, seed, sim, log, outcome, wall, robot_
 
 def write_run(result: RunResult, world, root, out: Path, error: str | None, pictures: bool
               ) -> dict[str, Path]:
-    """Write summary.json, trajectory.png, the tree dumps, ticks.log and snapshots.txt."""
+    """Write summary.json, trajectory.png, the tree dumps, ticks.log, ticks.csv and
+    snapshots.txt."""
     out.mkdir(parents=True, exist_ok=True)
     files: dict[str, Path] = {}
     files["summary"] = out / "summary.json"
@@ -227,6 +229,18 @@ def write_run(result: RunResult, world, root, out: Path, error: str | None, pict
         for c in result.log.changes:
             f.write(f"{c.tick:5d} {c.time:8.2f} {c.node}: {c.old} -> {c.new}\n")
     files["ticks"] = out / "ticks.log"
+    with open(out / "ticks.csv", "w", newline="") as f:
+        # Per tick: the active behaviour, what the task asked, what the guard let through (the
+        # difference is the guard holding the base) and the active leaf's feedback.
+        w = csv.writer(f)
+        w.writerow(["tick", "t", "active", "req_vx", "req_vy", "req_omega", "vx", "vy", "omega",
+                    "feedback"])
+        for r in result.log.ticks:
+            q, c = r.request, r.command
+            w.writerow([r.tick, f"{r.time:.2f}", r.active.split("/")[-1],
+                        *(f"{v:.4f}" for v in (q.vx, q.vy, q.omega, c.vx, c.vy, c.omega)),
+                        r.feedback])
+    files["ticks_csv"] = out / "ticks.csv"
     with open(out / "snapshots.txt", "w") as f:
         for tick, t, active, text in result.log.snapshots:
             f.write(f"=== tick {tick}  t={t:.2f} s  active: {active or '-'}\n{text}\n")

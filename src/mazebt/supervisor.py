@@ -52,6 +52,8 @@ class TickRecord:
     door_request: bool
     ms: dict[str, float]
     perception: Perception | None = None
+    request: BaseReference = STOP  # what the task asked before the safety guard (``command``)
+    feedback: str = ""             # the active leaf's feedback message
 
 
 @dataclass
@@ -144,6 +146,7 @@ class Supervisor:
             pass
         t4 = time.perf_counter()
         cmd = bb.command_safe
+        request = bb.command
         self.robot.send_base_reference(cmd)
         door = bool(bb.door_request)
         if door:
@@ -151,11 +154,12 @@ class Supervisor:
             self.log.door_requests += 1
             bb.door_request = False
         t5 = time.perf_counter()
-        active = self._record_changes()
+        active, feedback = self._record_changes()
         ms = {"io": (t1 - t0) * 1e3, "vision": (t2 - t1) * 1e3, "world_model": (t3 - t2) * 1e3,
               "tree": (t4 - t3) * 1e3, "act": (t5 - t4) * 1e3}
         ms["total"] = sum(ms.values())
-        record = TickRecord(self.count, bb.time, active, cmd, door, ms, perception)
+        record = TickRecord(self.count, bb.time, active, cmd, door, ms, perception, request,
+                            feedback)
         self.log.ticks.append(record)
         self.count += 1
         return record
@@ -190,19 +194,20 @@ class Supervisor:
             gc.unfreeze()
         return self.log
 
-    def _record_changes(self) -> str:
+    def _record_changes(self) -> tuple[str, str]:
+        """Log the status changes of this tick; the active behaviour's path and feedback."""
         tick, now = self.count, self.bb.time
         for path, old, new in self._tracker.changes():
             self.log.changes.append(StatusChange(tick, now, path, old.value, new.value))
         # The guard always runs; the active behaviour is the task's running leaf.
-        active = ""
+        active, feedback = "", ""
         for node, path in self._task_leaves:
             if node.status == Status.RUNNING:
-                active = path
+                active, feedback = path, node.feedback_message
                 break
         if active != self._active:
             self._active = active
             if self.snapshot:
                 text = display.text(self.root, status=True, unicode=True)
                 self.log.snapshots.append((tick, now, active, text))
-        return active
+        return active, feedback
