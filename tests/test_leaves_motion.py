@@ -185,6 +185,17 @@ def test_safety_guard_refuses_to_back_into_the_blind_cone():
     assert (b.command_safe.vx, b.command_safe.vy) == (0.0, 0.0) and b.command_safe.omega > 0
 
 
+def test_safety_guard_projects_a_translation_just_past_the_blind_bearing():
+    # Open all round: a request at 2.2 rad (the limit is 1.85) is sent along the limit.
+    b = Board()
+    b.put(scan=scan_corridor(2.0), command=BaseReference(0.2 * math.cos(2.2), 0.2 * math.sin(2.2),
+                                                         0.0))
+    tick(SafetyGuard())
+    safe = b.command_safe
+    assert math.atan2(safe.vy, safe.vx) == pytest.approx(b.motion_config.safety.blind_bearing)
+    assert math.hypot(safe.vx, safe.vy) == pytest.approx(0.2 * math.cos(2.2 - 1.85), rel=1e-6)
+
+
 def test_safety_guard_remembers_a_wall_in_the_blind_cone_behind():
     """A wall seen, then left behind the laser's 4 rad field, still stops backing into it."""
     import numpy as np

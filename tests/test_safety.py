@@ -182,6 +182,26 @@ def test_no_translation_toward_the_blind_cone_behind_the_laser():
     assert drop_blind_translation(BaseReference(0.0, 0.0, 1.0), 1.85) == BaseReference(0, 0, 1.0)
 
 
+def test_a_translation_just_past_the_blind_bearing_is_projected_onto_it():
+    import math
+
+    from mazebt.motion.safety import drop_blind_translation
+    from mazebt.robot.messages import BaseReference
+
+    for sign in (1.0, -1.0):
+        beta = sign * 2.2                       # 0.35 rad past the 1.85 rad limit
+        ref = BaseReference(0.2 * math.cos(beta), 0.2 * math.sin(beta), 0.5)
+        got = drop_blind_translation(ref, 1.85, 1.3)
+        assert math.atan2(got.vy, got.vx) == pytest.approx(sign * 1.85)
+        assert math.hypot(got.vx, got.vy) == pytest.approx(0.2 * math.cos(0.35))
+        assert got.omega == 0.5
+        # Off (0), or farther past the limit than project_rad: dropped as before.
+        assert drop_blind_translation(ref, 1.85, 0.0) == BaseReference(0.0, 0.0, 0.5)
+        assert drop_blind_translation(ref, 1.85, 0.3) == BaseReference(0.0, 0.0, 0.5)
+    # Straight back has no side to project to: dropped.
+    assert drop_blind_translation(BaseReference(-0.2, 0.0, 0.0), 1.85, 1.3) == BaseReference()
+
+
 def _scan_all(r: float):
     import numpy as np
     from mazebt.robot.messages import LaserScan

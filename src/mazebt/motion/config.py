@@ -44,6 +44,7 @@ class SafetyParams:
     horizon: float
     steps: float
     blind_bearing: float
+    blind_project_rad: float
     median_beams: float
     median_keep_m: float
     turn_rate_gap: float
@@ -75,6 +76,10 @@ _SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": Turn
              "safety": SafetyParams, "path": PathParams}
 
 
+# Settings for which 0 is meaningful (it turns the feature off); every other one is positive.
+_ZERO_OK = {"blind_project_rad"}
+
+
 def load_motion_config(path: str | Path | None = None) -> MotionConfig:
     """Load and validate motion parameters (the packaged defaults when ``path`` is None)."""
     return _load(Path(path)) if path is not None else _default()
@@ -94,7 +99,8 @@ def _load(path: Path) -> MotionConfig:
     for sec, cls in _SECTIONS.items():
         names = [f.name for f in fields(cls)]
         raw = c.mapping((sec,), top[sec], required=names) or {}
-        vals = {k: c.number((sec, k), v, positive=True) for k, v in raw.items() if k in names}
+        vals = {k: c.number((sec, k), v, minimum=0.0) if k in _ZERO_OK else
+                c.number((sec, k), v, positive=True) for k, v in raw.items() if k in names}
         parts[sec] = cls(**vals) if None not in vals.values() and len(vals) == len(names) else None
     c.raise_if_any()
     return MotionConfig(**parts)

@@ -187,15 +187,29 @@ class PointMemory:
         return out
 
 
-def drop_blind_translation(ref: BaseReference, blind_bearing: float) -> BaseReference:
-    """The reference without its translation when that points more than ``blind_bearing`` off
-    the laser's axis: behind the field of view may lie a wall never seen (the memory holds only
-    what was seen), so the base never backs into it. Rotation is kept."""
+def drop_blind_translation(ref: BaseReference, blind_bearing: float,
+                           project_rad: float = 0.0) -> BaseReference:
+    """The reference without the part of its translation that points more than
+    ``blind_bearing`` off the laser's axis: behind the field of view may lie a wall never seen
+    (the memory holds only what was seen), so the base never backs into it. Rotation is kept.
+
+    A translation at most ``project_rad`` past the limit is projected onto the limit's direction
+    ``u = (cos L, +-sin L)`` (the side of the request): ``v' = (v . u) u``, which keeps
+    ``cos(beta - L)`` of its speed and never points past the limit. Dropped whole, a robot that
+    could not turn to face the way on (a 0.5 m pocket) asked for such translations for seconds
+    and stood still. Farther past the limit, or straight back, it is dropped."""
     if ref.vx == 0.0 and ref.vy == 0.0:
         return ref
-    if abs(math.atan2(ref.vy, ref.vx)) <= blind_bearing:
+    bearing = math.atan2(ref.vy, ref.vx)
+    past = abs(bearing) - blind_bearing
+    if past <= 0.0:
         return ref
-    return BaseReference(0.0, 0.0, ref.omega)
+    if past > project_rad or ref.vy == 0.0:
+        return BaseReference(0.0, 0.0, ref.omega)
+    side = math.copysign(blind_bearing, bearing)
+    ux, uy = math.cos(side), math.sin(side)
+    along = ref.vx * ux + ref.vy * uy
+    return BaseReference(along * ux, along * uy, ref.omega)
 
 
 def _penetration(points: np.ndarray, ref: BaseReference, t: np.ndarray, hx: float, hy: float) -> np.ndarray:

@@ -418,7 +418,8 @@ class SafetyGuard(Leaf):
                 clock += scan.stamp * self.p.memory_m / self.p.memory_s
             points = self._memory.update(clock, points, (odom.x, odom.y, odom.a),
                                          (scan.angle_min, scan.angle_max))
-        cmd = drop_blind_translation(cmd, motion.safety.blind_bearing)
+        cmd = drop_blind_translation(cmd, motion.safety.blind_bearing,
+                                     motion.safety.blind_project_rad)
         if self._seen is not None and odom is not None:
             pose = (odom.x, odom.y, odom.a)
             self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint)
