@@ -200,6 +200,13 @@ def test_a_translation_just_past_the_blind_bearing_is_projected_onto_it():
         assert drop_blind_translation(ref, 1.85, 0.3) == BaseReference(0.0, 0.0, 0.5)
     # Straight back has no side to project to: dropped.
     assert drop_blind_translation(BaseReference(-0.2, 0.0, 0.0), 1.85, 1.3) == BaseReference()
+    # The shipped setting projects only requests just past the limit: nearly straight back, the
+    # sign of vy is noise and the projection would jitter from side to side.
+    from mazebt.motion.config import load_motion_config
+    limit = load_motion_config().safety.blind_project_rad
+    assert 0.3 <= limit < math.pi - 1.85
+    near_back = BaseReference(-0.2, 0.01, 0.0)
+    assert drop_blind_translation(near_back, 1.85, limit) == BaseReference()
 
 
 def _scan_all(r: float):

@@ -40,10 +40,12 @@ safety:
   steps: 6                # poses checked along the sweep
   blind_bearing: 1.85     # never translate toward a bearing beyond this [rad]: the laser sees
                           # +-2.0, and what lies behind may never have been seen at all
-  blind_project_rad: 1.3  # a translation at most this far past blind_bearing [rad] is projected
-                          # onto it (the part along the limit is kept) instead of dropped; 1.3
-                          # (> pi - 1.85) projects all but straight back; 0: drop every one.
-                          # Dropped, the robot that could not turn in a 0.5 m pocket stood still
+  blind_project_rad: 0.5  # a translation at most this far past blind_bearing [rad] is projected
+                          # onto it (the part along the limit, >= cos 0.5 = 88 % of it, is kept)
+                          # instead of dropped; 0: drop every one. Dropped, the robot that could
+                          # not turn in a narrow place stood still (most requests were < 0.1 rad
+                          # past). Farther past (nearly straight back) it is still dropped: 1.3
+                          # turned noise in a straight-back request into sideways jitter
   median_beams: 7         # the guard checks each range as the median of this many neighbouring
                           # beams (odd; 1: the raw returns). Raw noise of sigma 0.02 m put
                           # returns inside the margin of a 0.4 m body centred in a 0.5 m
