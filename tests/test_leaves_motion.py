@@ -384,6 +384,30 @@ def test_safety_guard_with_covered_turns_drops_an_uncovered_turn_and_backing():
     assert b.command_safe.omega == 1.0
 
 
+def test_safety_guard_with_covered_turns_tries_a_refused_turn_slower_first():
+    # Scans at headings 0 and 0.3 have covered what a turn back at 0.6 rad/s sweeps over the
+    # guard's horizon, not what one at 1.2 sweeps: the turn is sent at half its rate.
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    b = Board()
+    open_all = scan_from_points(lambda a: np.full_like(a, 5.0))
+    guard = SafetyGuard(covered_turns=True)
+    b.put(scan=open_all, odometry=Odometry(0.0, 0.0, 0.0, 0.0), command=BaseReference())
+    tick(guard)
+    b.put(odometry=Odometry(0.0, 0.0, 0.3, 0.1), command=BaseReference(0.0, 0.0, -1.2))
+    tick(guard)
+    assert b.command_safe.omega == pytest.approx(-0.6)
+    # With no halvings the turn is dropped whole, as before.
+    import dataclasses
+    cfg = b.motion_config
+    b.put(motion_config=dataclasses.replace(
+        cfg, safety=dataclasses.replace(cfg.safety, covered_turn_halvings=0)))
+    tick(guard)
+    assert b.command_safe.omega == 0.0
+
+
 def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
     """0.4 m wide in a 0.5 m corridor with sigma 0.02 m range noise: raw returns fall inside
     the margin now and then and would freeze the robot; the guard's median does not."""

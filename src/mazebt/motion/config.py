@@ -48,6 +48,7 @@ class SafetyParams:
     median_beams: float
     median_keep_m: float
     turn_rate_gap: float
+    covered_turn_halvings: float
 
 
 @dataclass(frozen=True)
@@ -77,7 +78,7 @@ _SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": Turn
 
 
 # Settings for which 0 is meaningful (it turns the feature off); every other one is positive.
-_ZERO_OK = {"blind_project_rad"}
+_ZERO_OK = {"blind_project_rad", "covered_turn_halvings"}
 
 
 def load_motion_config(path: str | Path | None = None) -> MotionConfig:

@@ -55,3 +55,7 @@ safety:
   turn_rate_gap: 0.3      # a command this far off the measured turn rate [rad/s] also has its
                           # translation checked at the present rate (the base turns on at its
                           # acceleration limit; scaled by 1, 1/2, 1/4 or stopped)
+  covered_turn_halvings: 2  # a turn the guard's covered_turns check refuses is tried at half and a
+                          # quarter of its rate before it is dropped (0: dropped at once). Its
+                          # 5 cm cells are coarse: in gen_maze_70 turns at 1.2 rad/s were refused
+                          # both ways for minutes, 0.35 m from any wall, where 0.3 passed

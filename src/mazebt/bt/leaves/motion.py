@@ -426,8 +426,14 @@ class SafetyGuard(Leaf):
             h, fp = motion.safety.horizon, robot.footprint
             if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy):
                 # Drop what carries the outline into never-covered space: the turn, and any
-                # backing (the rear edge moves into the blind cone), keeping the rest.
-                for cand in (BaseReference(cmd.vx, cmd.vy, 0.0),
+                # backing (the rear edge moves into the blind cone), keeping the rest. A turn
+                # that sweeps too far is first tried slower (halved covered_turn_halvings
+                # times): a slower one sweeps less over the horizon, and full-rate turns were
+                # refused both ways for minutes in a room the robot had turned in before.
+                slower = [BaseReference(cmd.vx, cmd.vy, cmd.omega * 0.5 ** (i + 1))
+                          for i in range(int(motion.safety.covered_turn_halvings))
+                          if cmd.omega != 0.0]
+                for cand in (*slower, BaseReference(cmd.vx, cmd.vy, 0.0),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, cmd.omega),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)):
                     if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy):
