@@ -190,9 +190,9 @@ def test_held_short_of_a_door_candidate_it_asks_from_where_it_stands():
     g = JunctionGraph()
     g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
 
-    def run(pose, seconds=1.5):
+    def run(pose, seconds=1.5, **params):
         w = World(_closed_corridor(), pose=pose, graph=g)
-        leaf = Explore(door_reach_m=0.5, door_hold_s=1.0, door_ask_m=0.0)
+        leaf = Explore(door_reach_m=0.5, door_hold_s=1.0, door_ask_m=0.0, **params)
         out = []
         for k in range(int(seconds * 10) + 1):   # the guard holds the base: the pose stays
             w.put(time=0.1 * k)
@@ -206,7 +206,9 @@ def test_held_short_of_a_door_candidate_it_asks_from_where_it_stands():
     assert w.c.command == STOP
     out, _ = run((0.7, 0.0, 0.0))                # farther than door_reach_m: keeps driving
     assert Status.SUCCESS not in out
-    out, _ = run((1.25, 0.1, 2.5))               # the door behind the robot: not in view
+    out, _ = run((1.25, 0.1, 2.5))               # the door behind the robot: asks all the same
+    assert out[-1] == Status.SUCCESS
+    out, _ = run((1.25, 0.1, 2.5), door_held_view=math.pi / 2)   # ... unless told to face it
     assert Status.SUCCESS not in out
 
 

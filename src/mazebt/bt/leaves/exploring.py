@@ -66,6 +66,11 @@ class Explore(Leaf):
               "(within the course's 1.3 m of the door) the robot asks from where it is [m]",
               minimum=0.0),
         Param("door_hold_s", float, 1.0, "... once held still this long [s]", minimum=0.0),
+        Param("door_held_view", float, math.pi, "... with the door candidate's facing at most "
+              "this far off the heading [rad]. pi: whatever the heading (the request opens any "
+              "door within 1.3 m and the wait sees one slide anywhere in view; at pi/2 the robot "
+              "in gen_maze_38 stood at a 0.5 m pocket's mouth, unable to turn to face a "
+              "candidate, 0.7 m from the real door, until the time limit)", minimum=0.0),
         Param("door_ask_m", float, 0.0, "this little of the path to a door candidate's stand "
               "point left (0.4 m before its end wall), with the door within door_view of the "
               "heading, the robot stops and asks from there (the course's door opens for a "
@@ -182,9 +187,10 @@ class Explore(Leaf):
             self.feedback_message = f"in reach of door candidate {target.door.node}"
             return Status.SUCCESS
         if target.kind == "door" and left < self.p.door_reach_m and held >= self.p.door_hold_s \
-                and abs(math.remainder(target.door.facing_rad - pose[2], math.tau)) < math.pi / 2:
+                and abs(math.remainder(target.door.facing_rad - pose[2], math.tau)) <= \
+                self.p.door_held_view:
             # The guard keeps the body from the stand point (a narrow dead end): near enough to
-            # ask, with the door in view.
+            # ask (the door within door_held_view of the heading).
             self.set("command", STOP)
             self.feedback_message = f"near door candidate {target.door.node}, held"
             return Status.SUCCESS
