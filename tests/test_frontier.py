@@ -11,7 +11,7 @@ import pytest
 
 from gridkit import FREE_L, OCC_L, corridor_x, grid, paint
 from mazebt.errors import UserError
-from mazebt.solving.frontier import DoorSite, load_frontier_config, plan
+from mazebt.solving.frontier import DoorSite, Target, load_frontier_config, plan
 
 
 def _closed_corridor():
@@ -53,6 +53,24 @@ def test_the_previous_goal_is_kept_against_a_slightly_cheaper_one():
     kept = plan(g, (0.0, 0.0), 0.0, config=cfg,
                 previous=dataclasses.replace(free_choice.target, xy=(2.3, 0.0)))
     assert kept.target.xy[0] > 2.0
+
+
+def test_the_previous_goal_is_kept_when_its_cheapest_cell_has_moved_along_the_frontier():
+    # An open area's edge: the frontier runs across x = 2.3 from y = -1 to 1. The last goal lay
+    # off its upper part (seen since); the cheapest cell is now in the middle, 0.7 m away, but
+    # it is the same group.
+    g = grid()
+    paint(g, -2.0, -1.0, 2.3, 1.0, FREE_L)
+    paint(g, -2.0, 1.0, 2.3, 1.05, OCC_L)            # walls along both long sides: the east
+    paint(g, -2.0, -1.05, 2.3, -1.0, OCC_L)          # and west edges are separate groups
+    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0, keep_goal_m=1.0)
+    last = plan(g, (0.0, 0.0), 0.0, config=cfg).target
+    prev = dataclasses.replace(last, xy=(2.6, 0.6))
+    near = dataclasses.replace(cfg, keep_goal_radius_m=1.0)
+    # Kept: the east edge (2.3 m) beats the west one (2.0 m) only with the bonus.
+    assert plan(g, (0.0, 0.0), 0.0, config=near, previous=prev).target.xy[0] > 2.0
+    far = dataclasses.replace(cfg, keep_goal_radius_m=0.2)
+    assert plan(g, (0.0, 0.0), 0.0, config=far, previous=prev).target.xy[0] < -1.5
 
 
 def test_narrow_gaps_are_not_driven_through():
@@ -156,3 +174,17 @@ def test_a_door_onto_known_space_comes_after_one_onto_the_unknown():
     # Without the known-space term the nearer (west) door would be first.
     flat = dataclasses.replace(cfg, door_known_cost_m=0.0)
     assert plan(g, (-0.1, 0.0), math.pi, doors=(west, east), config=flat).target.door is west
+
+
+def test_the_door_already_aimed_at_is_kept_against_a_slightly_cheaper_frontier():
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 1.0)
+    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)           # closed east: a door candidate there
+    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0, door_cost_m=0.6,
+                              keep_goal_m=1.0)
+    door = DoorSite("n0", (1.6, 0.0), 0.0)
+    free_choice = plan(g, (0.0, 0.0), 0.0, (door,), config=cfg)
+    assert free_choice.target.kind == "frontier"      # 2.0 m west against 1.6 + 0.6 m east
+    kept = plan(g, (0.0, 0.0), 0.0, (door,), config=cfg,
+                previous=Target("door", door.xy, 2.0, door=door))
+    assert kept.target.kind == "door"

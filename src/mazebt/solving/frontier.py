@@ -14,9 +14,12 @@ open spaces. The solver plans on the occupancy grid (:mod:`mazebt.world_model.oc
   smaller than ``min_frontier_cells`` are not worth a drive;
 - Dijkstra from the robot's cell gives the path cost g(n) to every cell; a frontier group is worth
   ``g + heading_cost_m * |turn| / pi`` at its cheapest cell (turning round costs time), and the
-  group the robot is already heading for gets ``keep_goal_m`` off (no dithering between equals);
+  group the robot is already heading for gets ``keep_goal_m`` off (no dithering between equals):
+  that is every group with a cell within ``keep_goal_radius_m`` of the last goal, since a
+  frontier's cheapest cell shifts as the laser sees more of it;
 - a door candidate not yet tried competes at ``g + door_cost_m + door_known_cost_m * k``, k the
-  fraction of the strip behind its end wall the laser has already seen: a door is worth trying
+  fraction of the strip behind its end wall the laser has already seen (``keep_goal_m`` off
+  for the one already aimed at, as for a frontier): a door is worth trying
   when the frontiers left are farther away than that, or when none is left, and one that would
   only open onto known space comes last.
 
@@ -54,6 +57,7 @@ class FrontierConfig:
     coarsen: int
     heading_cost_m: float
     keep_goal_m: float
+    keep_goal_radius_m: float
     door_cost_m: float
     door_known_cost_m: float
     door_beyond_m: float
@@ -63,7 +67,7 @@ class FrontierConfig:
 
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
-            "keep_goal_m", "door_cost_m", "door_known_cost_m", "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
+            "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m", "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -201,6 +205,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         order = idx[np.argsort(dist[idx], kind="stable")]
         _, first = np.unique(flat_labels[order], return_index=True)
         min_cells = max(1, int(math.ceil(cfg.min_frontier_cells / cfg.coarsen)))
+        kept = _labels_near(labels, lat, previous.xy, cfg.keep_goal_radius_m) \
+            if previous is not None and previous.kind == "frontier" else set()
         for cell in order[first]:
             lab = flat_labels[cell]
             if sizes[lab] < min_cells:
@@ -210,8 +216,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             if any(math.dist(xy, q) < cfg.avoid_m for q in avoid):
                 continue
             score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg)
-            if previous is not None and previous.kind == "frontier" and \
-                    math.dist(previous.xy, xy) < 0.5:
+            if lab in kept:
                 score -= cfg.keep_goal_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
     for door in doors:
@@ -222,6 +227,9 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             continue
         score = float(dist[cell]) + cfg.door_cost_m + \
             cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m)
+        if previous is not None and previous.door is not None and \
+                previous.door.node == door.node:
+            score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
         candidates.append((score, Target("door", door.xy, score, door=door), cell))
     if not candidates:
         return None
@@ -350,6 +358,20 @@ def _dijkstra(trav: np.ndarray, factor: np.ndarray, source: int, h: float):
     m = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
     dist, pred = dijkstra(m, directed=False, indices=source, return_predecessors=True)
     return dist, pred
+
+
+def _labels_near(labels: np.ndarray, lat: _Lattice, xy, radius_m: float) -> set[int]:
+    """The labels (non-zero) of the cells within ``radius_m`` of map point ``xy``."""
+    iy, ix = lat.cell(*xy)
+    r = int(math.ceil(radius_m / lat.h))
+    y0, y1 = max(0, iy - r), min(lat.rows, iy + r + 1)
+    x0, x1 = max(0, ix - r), min(lat.cols, ix + r + 1)
+    if y0 >= y1 or x0 >= x1:
+        return set()
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    near = np.hypot(yy - iy, xx - ix) * lat.h <= radius_m
+    found = labels[y0:y1, x0:x1][near]
+    return set(int(v) for v in np.unique(found[found > 0]))
 
 
 def _nearest_reached(dist: np.ndarray, lat: _Lattice, xy, radius: int) -> int | None:
