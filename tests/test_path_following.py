@@ -79,25 +79,6 @@ def test_where_the_path_is_narrow_the_base_faces_across_it():
     assert across.vy < -0.3 and abs(across.vx) < 1e-9    # sideways, along the path
 
 
-def test_where_the_path_turns_narrow_the_base_squares_up_before_it_drives_in():
-    path = np.array([[0.0, 0.0], [0.3, 0.0], [3.0, 0.0]])
-    ahead = np.array([0.4, 0.2, 0.2])                   # narrow from 0.3 m on
-    # 0.6 rad from facing across (pi/2 - 0.97): creep while turning.
-    half, _ = follow_path((0.0, 0.0, 0.97), path, P, **LIM, clearance=ahead)
-    assert math.hypot(half.vx, half.vy) == pytest.approx(P.narrow_align_speed)
-    assert half.omega > 0
-    # Within narrow_align_rad of it: on at speed.
-    near, _ = follow_path((0.0, 0.0, math.pi / 2 - 0.5 * P.narrow_align_rad), path, P, **LIM,
-                          clearance=ahead)
-    assert math.hypot(near.vx, near.vy) > 0.3
-    # Already in the narrow part (too narrow to turn, maybe): on as it is.
-    inside, _ = follow_path((0.0, 0.0, 0.97), path, P, **LIM, clearance=np.array([0.2] * 3))
-    assert math.hypot(inside.vx, inside.vy) > 0.3
-    # Where it is wide the same heading error does not slow it.
-    wide, _ = follow_path((0.0, 0.0, 0.6), path, P, **LIM, clearance=np.array([0.4, 0.4, 0.4]))
-    assert math.hypot(wide.vx, wide.vy) > 0.3
-
-
 def test_the_plain_float_loop_gives_what_the_formulas_in_numpy_give():
     """The module's formulas written with numpy arrays, on random paths, poses and clearances."""
     rng = np.random.default_rng(3)
@@ -136,11 +117,10 @@ def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearanc
     k = int(np.argmin(np.hypot(*(proj - p).T)))
     s0 = s_cum[k] + t[k] * seg_len[k]
     remaining = float(s_cum[-1] - s0)
-    narrow = entering = False
+    narrow = False
     if clearance is not None and len(clearance) == len(pts):
         near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
         narrow = bool(near.any()) and float(np.min(clearance[near])) < params.sideways_below
-        entering = narrow and clearance[k if t[k] < 0.5 else k + 1] >= params.sideways_below
     reach = params.lookahead_narrow if narrow else params.lookahead
     s = min(s_cum[-1], s0 + reach)
     i = min(max(int(np.searchsorted(s_cum, s, side="right")) - 1, 0), len(pts) - 2)
@@ -169,8 +149,6 @@ def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearanc
         facing = min((phi + math.pi / 2, phi - math.pi / 2),
                      key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
-    if entering and abs(turn) > params.narrow_align_rad:
-        v = min(v, params.narrow_align_speed)
     if abs(err) > params.turn_first:
         v = 0.0
     elif abs(err) > math.pi / 2 and params.turn_first < math.pi:

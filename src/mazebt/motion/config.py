@@ -62,8 +62,6 @@ class PathParams:
     goal_tolerance: float
     turn_first: float
     sideways_below: float
-    narrow_align_rad: float
-    narrow_align_speed: float
 
 
 @dataclass(frozen=True)

@@ -32,9 +32,6 @@ path:                     # following a planned path (the frontier solver's)
                           # 115 deg either side): turn on the spot before driving on
   sideways_below: 0.27    # wall clearance along the path below this [m] (the 0.2 m half width
                           # plus a margin): drive short side first, facing across the path
-  narrow_align_rad: 0.3   # ... and while more than this [rad] from facing across it,
-  narrow_align_speed: 0.1 # creep at this speed [m/s] while turning: at full speed the base
-                          # entered 0.5 m gaps half turned and stood wedged, every move refused
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]

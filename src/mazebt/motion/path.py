@@ -15,8 +15,6 @@ d ahead where the path turns by theta allows
 and the goal at distance r allows v <= sqrt(2 b r) (b the planned deceleration). Toward the edge
 of the laser's field of view the base drives slower, and when the carrot lies more than
 ``turn_first`` off its heading (in or near the blind cone behind the laser) it only turns.
-Where the path ahead turns narrow and the base is more than ``narrow_align_rad`` from facing
-across it, it creeps at ``narrow_align_speed`` while it turns, until it is in the narrow part.
 """
 
 from __future__ import annotations
@@ -72,14 +70,11 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
             k, t_k, best = i, t, d
     s0 = s_cum[k] + t_k * seg_len[k]
     remaining = s_cum[-1] - s0
-    narrow = entering = False
+    narrow = False
     if clearance is not None and len(clearance) == n:
-        clear = np.asarray(clearance, dtype=float).tolist()
-        near = [c for s_i, c in zip(s_cum, clear)
+        near = [c for s_i, c in zip(s_cum, np.asarray(clearance, dtype=float).tolist())
                 if s0 - params.lookahead <= s_i <= s0 + params.lookahead]
         narrow = bool(near) and min(near) < params.sideways_below
-        # Narrow ahead but not yet where the robot is (its nearest path point).
-        entering = narrow and clear[k if t_k < 0.5 else k + 1] >= params.sideways_below
     # Where it is narrow a short carrot keeps the base on the planned centre line (a long one
     # cuts the corner round a wall end).
     reach = params.lookahead_narrow if narrow else params.lookahead
@@ -109,11 +104,6 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         facing = min((phi + math.pi / 2, phi - math.pi / 2),
                      key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
-    if entering and abs(turn) > params.narrow_align_rad:
-        # Not yet across the narrow path ahead: square up first, creeping. At full speed the
-        # base entered 0.5 m gaps half turned and stood wedged there, every move refused. (Once
-        # inside, where it may be too narrow to turn at all, it drives on as it is.)
-        v = min(v, params.narrow_align_speed)
     if abs(err) > params.turn_first:
         v = 0.0  # the way on lies in the laser's blind cone: turn to see it before driving
     elif abs(err) > math.pi / 2 and params.turn_first < math.pi:
