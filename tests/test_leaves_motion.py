@@ -185,6 +185,17 @@ def test_safety_guard_refuses_to_back_into_the_blind_cone():
     assert (b.command_safe.vx, b.command_safe.vy) == (0.0, 0.0) and b.command_safe.omega > 0
 
 
+def test_safety_guard_projects_a_translation_just_past_the_blind_bearing():
+    # Open all round: a request at 2.2 rad (the limit is 1.85) is sent along the limit.
+    b = Board()
+    b.put(scan=scan_corridor(2.0), command=BaseReference(0.2 * math.cos(2.2), 0.2 * math.sin(2.2),
+                                                         0.0))
+    tick(SafetyGuard())
+    safe = b.command_safe
+    assert math.atan2(safe.vy, safe.vx) == pytest.approx(b.motion_config.safety.blind_bearing)
+    assert math.hypot(safe.vx, safe.vy) == pytest.approx(0.2 * math.cos(2.2 - 1.85), rel=1e-6)
+
+
 def test_safety_guard_remembers_a_wall_in_the_blind_cone_behind():
     """A wall seen, then left behind the laser's 4 rad field, still stops backing into it."""
     import numpy as np
@@ -371,6 +382,30 @@ def test_safety_guard_with_covered_turns_drops_an_uncovered_turn_and_backing():
     b.put(command=BaseReference(0.0, 0.0, 1.0))
     tick(SafetyGuard(name="plain"))
     assert b.command_safe.omega == 1.0
+
+
+def test_safety_guard_with_covered_turns_tries_a_refused_turn_slower_first():
+    # Scans at headings 0 and 0.3 have covered what a turn back at 0.6 rad/s sweeps over the
+    # guard's horizon, not what one at 1.2 sweeps: the turn is sent at half its rate.
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    b = Board()
+    open_all = scan_from_points(lambda a: np.full_like(a, 5.0))
+    guard = SafetyGuard(covered_turns=True)
+    b.put(scan=open_all, odometry=Odometry(0.0, 0.0, 0.0, 0.0), command=BaseReference())
+    tick(guard)
+    b.put(odometry=Odometry(0.0, 0.0, 0.3, 0.1), command=BaseReference(0.0, 0.0, -1.2))
+    tick(guard)
+    assert b.command_safe.omega == pytest.approx(-0.6)
+    # With no halvings the turn is dropped whole, as before.
+    import dataclasses
+    cfg = b.motion_config
+    b.put(motion_config=dataclasses.replace(
+        cfg, safety=dataclasses.replace(cfg.safety, covered_turn_halvings=0)))
+    tick(guard)
+    assert b.command_safe.omega == 0.0
 
 
 def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
