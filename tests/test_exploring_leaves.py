@@ -186,6 +186,28 @@ def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows()
     assert cmd.vy < -0.05 and math.hypot(cmd.vx, cmd.vy) == pytest.approx(0.1)
 
 
+def test_stuck_nose_first_in_a_gap_it_backs_out_when_nothing_ahead_is_clear():
+    import numpy as np
+
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 1.0)
+    w = World(g, pose=(0.0, 0.25, 0.0))
+    guard = py_trees.blackboard.Client(name="test-guard-gap")
+    guard.register_key(key="guard_points", access=Access.WRITE, remap_to="/guard_points")
+    ys = np.linspace(-0.3, 0.3, 61)
+    xs = np.linspace(-0.05, 0.14, 20)
+    guard.guard_points = np.vstack([np.column_stack([np.full_like(ys, 0.13), ys]),   # ahead
+                                    np.column_stack([xs, np.full_like(xs, 0.225)]),  # left
+                                    np.column_stack([xs, np.full_like(xs, -0.225)])])  # right
+    leaf = Explore(stuck_s=1.0, escape_s=1.0, escape_speed=0.1)
+    for k in range(12):
+        w.put(time=0.1 * k)
+        tick(leaf)
+    assert leaf.feedback_message.startswith("stuck")
+    cmd = w.c.command
+    assert cmd.vx < -0.05        # straight-ish back, the only way out
+
+
 def test_held_short_of_a_door_candidate_it_asks_from_where_it_stands():
     g = JunctionGraph()
     g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})

@@ -408,6 +408,32 @@ def test_safety_guard_with_covered_turns_tries_a_refused_turn_slower_first():
     assert b.command_safe.omega == 0.0
 
 
+def test_safety_guard_backs_slowly_only_through_covered_space():
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    open_all = scan_from_points(lambda a: np.full_like(a, 5.0))
+    back = BaseReference(-0.3, 0.0, 0.0)
+    # At the start nothing behind the body was ever covered: backing is refused.
+    b = Board()
+    b.put(scan=open_all, odometry=Odometry(0.0, 0.0, 0.0, 0.0), command=back)
+    tick(SafetyGuard(covered_turns=True))
+    assert (b.command_safe.vx, b.command_safe.vy) == (0.0, 0.0)
+    # Having driven 0.4 m forward, the body's old place is covered: it backs, slowly.
+    guard = SafetyGuard(name="drove", covered_turns=True)
+    for k in range(5):
+        b.put(odometry=Odometry(0.1 * k, 0.0, 0.0, 0.1 * k), command=BaseReference(0.5, 0, 0))
+        tick(guard)
+    b.put(command=back)
+    tick(guard)
+    limit = b.motion_config.safety.blind_covered_speed
+    assert b.command_safe.vx == pytest.approx(-limit) and b.command_safe.vy == 0.0
+    # Without covered_turns (nothing to check the blind cone against) it never backs.
+    tick(SafetyGuard(name="plain_back"))
+    assert b.command_safe.vx == 0.0
+
+
 def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
     """0.4 m wide in a 0.5 m corridor with sigma 0.02 m range noise: raw returns fall inside
     the margin now and then and would freeze the robot; the guard's median does not."""

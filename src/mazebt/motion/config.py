@@ -49,6 +49,7 @@ class SafetyParams:
     median_keep_m: float
     turn_rate_gap: float
     covered_turn_halvings: float
+    blind_covered_speed: float
 
 
 @dataclass(frozen=True)
@@ -78,7 +79,7 @@ _SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": Turn
 
 
 # Settings for which 0 is meaningful (it turns the feature off); every other one is positive.
-_ZERO_OK = {"blind_project_rad", "covered_turn_halvings"}
+_ZERO_OK = {"blind_project_rad", "covered_turn_halvings", "blind_covered_speed"}
 
 
 def load_motion_config(path: str | Path | None = None) -> MotionConfig:

@@ -59,3 +59,8 @@ safety:
                           # quarter of its rate before it is dropped (0: dropped at once). Its
                           # 5 cm cells are coarse: in gen_maze_70 turns at 1.2 rad/s were refused
                           # both ways for minutes, 0.35 m from any wall, where 0.3 passed
+  blind_covered_speed: 0.1  # with the guard's covered_turns on, a translation toward the blind cone
+                          # (past blind_bearing) is still let through this slowly [m/s] when the
+                          # footprint's outline stays in covered space (where the robot came
+                          # from); 0: never. Wedged nose-first in a gap (gen_maze_76), backing
+                          # out was the only clear move

@@ -213,8 +213,9 @@ class Explore(Leaf):
 
     def _escape(self, perception) -> BaseReference | None:
         """A slow move the safety guard lets through whole, to get the body out of a spot where
-        it cannot follow the path: of slow translations in 15 directions the laser sees, each
-        with and without a turn either way, checked against the points the guard checked last
+        it cannot follow the path: of slow translations in 15 directions the laser sees (when
+        none is clear, and the guard lets the base back through covered space, 7 directions
+        toward the blind cone), each with and without a turn either way, checked against the points the guard checked last
         tick, the one most along the push away from the near returns (their inverse-square
         weighted mean direction). None when nothing is near or no move is clear."""
         pts = self.get("guard_points")
@@ -232,8 +233,21 @@ class Explore(Leaf):
         push = push / n if n > 1e-9 else np.zeros(2)
         v = self.p.escape_speed
         limit = motion.safety.blind_bearing
+        best = self._best_move(np.linspace(-limit, limit, 15), v, push, pts, robot, motion)
+        if best is None and motion.safety.blind_covered_speed > 0.0:
+            # Nothing clear the laser sees: back out, which the guard lets through only where
+            # the robot came from (covered space).
+            back = np.linspace(limit, 2.0 * math.pi - limit, 9)[1:-1]
+            best = self._best_move(back, min(v, motion.safety.blind_covered_speed), push, pts,
+                                   robot, motion)
+        return best
+
+    @staticmethod
+    def _best_move(angles, v, push, pts, robot, motion) -> BaseReference | None:
+        """Of translations at ``v`` toward ``angles``, each with and without a turn either
+        way, the clear one most along ``push``; None when none is clear."""
         cands, scores = [], []
-        for ang in np.linspace(-limit, limit, 15):
+        for ang in angles:
             ux, uy = math.cos(ang), math.sin(ang)
             for om in (0.0, 0.4, -0.4):
                 cands.append(BaseReference(v * ux, v * uy, om))

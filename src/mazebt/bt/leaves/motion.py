@@ -418,12 +418,20 @@ class SafetyGuard(Leaf):
                 clock += scan.stamp * self.p.memory_m / self.p.memory_s
             points = self._memory.update(clock, points, (odom.x, odom.y, odom.a),
                                          (scan.angle_min, scan.angle_max))
+        asked = cmd
         cmd = drop_blind_translation(cmd, motion.safety.blind_bearing,
                                      motion.safety.blind_project_rad)
         if self._seen is not None and odom is not None:
             pose = (odom.x, odom.y, odom.a)
             self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint)
             h, fp = motion.safety.horizon, robot.footprint
+            back = self._covered_backing(asked, cmd, motion.safety.blind_covered_speed)
+            if back is not None and self._seen.turn_covered(pose, back.omega, h, fp,
+                                                            vx=back.vx, vy=back.vy):
+                # Toward the blind cone, but only through space the laser or the body has
+                # covered (where the robot came from), slowly; the sweep below still checks
+                # it against the remembered points.
+                cmd = back
             if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy):
                 # Drop what carries the outline into never-covered space: the turn, and any
                 # backing (the rear edge moves into the blind cone), keeping the rest. A turn
@@ -459,6 +467,17 @@ class SafetyGuard(Leaf):
         self.set("guard_points", points)
         self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
         return Status.RUNNING
+
+    @staticmethod
+    def _covered_backing(asked: BaseReference, sent: BaseReference, speed: float
+                         ) -> BaseReference | None:
+        """The asked translation toward the blind cone at most ``speed`` fast, when the blind
+        rule cut it (None otherwise, or with ``speed`` 0)."""
+        v = math.hypot(asked.vx, asked.vy)
+        if speed <= 0.0 or v == 0.0 or (sent.vx, sent.vy) == (asked.vx, asked.vy):
+            return None
+        f = min(1.0, speed / v)
+        return BaseReference(asked.vx * f, asked.vy * f, asked.omega)
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:
