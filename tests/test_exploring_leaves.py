@@ -156,19 +156,15 @@ def test_a_turn_the_guard_holds_gives_way_to_driving_unturned():
     g = grid()
     corridor_x(g, -2.0, 1.0, 0.0, 1.0)
     paint(g, 1.0, -0.55, 1.05, 0.55, OCC_L)         # closed ahead, open behind
-    for other_way in (True, False):
-        w = World(g, pose=(0.5, 0.0, 0.0))
-        leaf = Explore(unturned_s=3.0, unturned_speed=0.2, turn_other_way=other_way)
+    w = World(g, pose=(0.5, 0.0, 0.0))
+    leaf = Explore(unturned_s=3.0, unturned_speed=0.2)
+    tick(leaf)
+    assert (w.c.command.vx, w.c.command.vy) == (0.0, 0.0) and abs(w.c.command.omega) > 0.5
+    for k in range(1, 8):                           # heading held by the guard
+        w.put(time=0.1 * k)
         tick(leaf)
-        assert (w.c.command.vx, w.c.command.vy) == (0.0, 0.0) and abs(w.c.command.omega) > 0.5
-        first = w.c.command.omega
-        for k in range(1, 8):                       # heading held by the guard
-            w.put(time=0.1 * k)
-            tick(leaf)
-        assert w.c.command.vx < -0.1                 # backing along the path
-        assert math.hypot(w.c.command.vx, w.c.command.vy) <= 0.2 + 1e-9
-        # The way on is still behind: the turn goes the other way round (unless told not to).
-        assert (w.c.command.omega * first < 0) == other_way
+    assert w.c.command.vx < -0.1                     # backing along the path
+    assert math.hypot(w.c.command.vx, w.c.command.vy) <= 0.2 + 1e-9
 
 
 def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows():

@@ -83,10 +83,6 @@ class Explore(Leaf):
         Param("unturned_s", float, 3.0, "after a turn on the spot is held for half a second, "
               "drive on this long without facing the way [s]", minimum=0.0),
         Param("unturned_speed", float, 0.2, "speed while not facing the way [m/s]", minimum=0.0),
-        Param("turn_other_way", bool, True, "... and meanwhile, while the way on lies where the "
-              "base may not drive (past the guard's blind bearing), turn the other way round "
-              "instead of the way that was held (gen_maze_99 at 5 % drift stood 200 s turning "
-              "into a wall where the other way was clear)"),
         Param("stuck_s", float, 4.0, "no progress for this long (the safety guard holding the "
               "base): give up that goal for a while and plan another [s]", minimum=0.0),
         Param("escape_s", float, 1.0, "when stuck, edge away from the nearest walls this long "
@@ -118,7 +114,6 @@ class Explore(Leaf):
         self._turn_heading: float | None = None
         self._spot_stalled = 0
         self._unturned_until = -math.inf
-        self._refused_sign = 0.0          # the way the last held spot turn went (+1, -1)
         self._escape_until = -math.inf
         self._held = Stillness(0.02, 0.05)
 
@@ -185,12 +180,6 @@ class Explore(Leaf):
         cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
                                 self._plan.clearance)
         self._watch_turn(now, pose, cmd)
-        if now < self._unturned_until and self.p.turn_other_way and self._refused_sign and \
-                math.copysign(1.0, cmd.omega) == self._refused_sign and cmd.omega != 0.0 and \
-                self._beyond_view(cmd, motion.safety.blind_bearing):
-            # The way on is still where the base may not drive and the turn toward it was
-            # refused: turn the other way round instead.
-            cmd = BaseReference(cmd.vx, cmd.vy, -self._refused_sign * lim.omega_max)
         held = self._held.update(now, pose) or 0.0
         if target.kind == "door" and left < self.p.door_ask_m and abs(math.remainder(
                 target.door.facing_rad - pose[2], math.tau)) <= self.p.door_view:
@@ -282,15 +271,7 @@ class Explore(Leaf):
         self._spot_stalled += 1
         if self._spot_stalled >= 5:
             self._unturned_until = now + self.p.unturned_s
-            self._refused_sign = math.copysign(1.0, cmd.omega)
             self._spot_stalled = 0
-
-    @staticmethod
-    def _beyond_view(cmd: BaseReference, blind_bearing: float) -> bool:
-        """Whether the command's translation is nil or points past ``blind_bearing``."""
-        if cmd.vx == 0.0 and cmd.vy == 0.0:
-            return True
-        return abs(math.atan2(cmd.vy, cmd.vx)) > blind_bearing
 
     def _stuck(self, now: float, pose) -> bool:
         """True once the base has made no progress (5 cm or 0.1 rad) for ``stuck_s``."""
