@@ -33,10 +33,10 @@ def test_a_path_behind_the_robot_is_turned_to_before_driving():
     cmd, _ = follow_path((0.0, 0.0, 0.0), path, P, **LIM)
     assert (cmd.vx, cmd.vy) == (0.0, 0.0)           # the blind cone: turn first
     assert abs(cmd.omega) == pytest.approx(1.2)      # full rate toward the path
-    side = np.array([[0.0, 0.0], [-3.0, 3.0]])        # 135 deg off: turn first as well
+    side = np.array([[0.0, 0.0], [-1.0, 3.0]])        # ~108 deg off: turn first as well
     cmd, _ = follow_path((0.0, 0.0, 0.0), side, P, **LIM)
     assert (cmd.vx, cmd.vy) == (0.0, 0.0) and cmd.omega > 0
-    edge = np.array([[0.0, 0.0], [-1.0, 3.0]])        # ~108 deg off: slow, sideways
+    edge = np.array([[0.0, 0.0], [-0.3, 3.0]])        # ~96 deg off: slow, sideways
     cmd, _ = follow_path((0.0, 0.0, 0.0), edge, P, **LIM)
     assert 0.0 < math.hypot(cmd.vx, cmd.vy) < 0.5 * P.speed and cmd.vy > 0
 

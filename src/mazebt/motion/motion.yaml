@@ -28,11 +28,8 @@ path:                     # following a planned path (the frontier solver's)
   corner_angle: 1.5       # [rad]: a right-angle bend
   decel: 0.6              # planned deceleration toward the goal and into bends [m/s^2]
   goal_tolerance: 0.10    # within this of the path's end the path is done [m]
-  turn_first: 2.1         # carrot more than this off the heading [rad] (120 deg, the laser sees
-                          # 115 deg either side): turn on the spot before driving on. Below it
-                          # the base translates slowly toward it while turning; the guard
-                          # projects what lies past its 1.85 rad blind bearing onto it (1.75
-                          # before the projection: 14 % of the suite's time went to spot turns)
+  turn_first: 1.75        # carrot more than this off the heading [rad] (100 deg, the laser sees
+                          # 115 deg either side): turn on the spot before driving on
   sideways_below: 0.27    # wall clearance along the path below this [m] (the 0.2 m half width
                           # plus a margin): drive short side first, facing across the path
 
