@@ -18,4 +18,5 @@ door_side_seen: 0.3   # of a grid pocket's side wall, this share must be seen oc
 door_wall_gap_m: 0.15 # a pocket's end wall may be unknown this far (a door seen once, from afar) [m]
 vision_doors_every: 5  # every n-th scan, vision's door candidate ahead also becomes a door
                       # node (0: only the grid's pockets do). Reading it runs vision's junction
-                      # analysis (0.35 ms); never: 102 of 104 suite worlds exited, against 103
+                      # analysis (0.35 ms). Never: 197 of 200 generated exits (two seeds) against
+                      # 199; vision finds gen_maze_70's door first
