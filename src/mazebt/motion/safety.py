@@ -466,12 +466,12 @@ class SeenSpace:
         ang = angles[::stride] + a
         px = x + np.cos(ang)[:, None] * s[None, :]
         py = y + np.sin(ang)[:, None] * s[None, :]
-        self._cover(px[keep], py[keep])
         # The body's own rectangle is free space; only cells wholly inside it count (a cell
-        # the edge passes through may hold a wall just behind the body).
+        # the edge passes through may hold a wall just behind the body). One call for both.
         gx, gy = self._body(footprint)
         c, s_ = math.cos(a), math.sin(a)
-        self._cover(x + c * gx - s_ * gy, y + s_ * gx + c * gy)
+        self._cover(np.concatenate((px[keep], x + c * gx - s_ * gy)),
+                    np.concatenate((py[keep], y + s_ * gx + c * gy)))
 
     def _cover(self, x: np.ndarray, y: np.ndarray) -> None:
         ix, iy, ok = self._index(x, y)

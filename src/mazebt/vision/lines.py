@@ -164,11 +164,12 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     if len(sel) == 0:
         return _empty()
     pt = sel % n_pts
-    T = np.multiply.outer(-sn, x)
-    T += np.multiply.outer(cs, y)                                     # t_i = y c - x s
+    row = sel // n_pts
+    t_sel = (-sn)[row] * x[pt]
+    t_sel += cs[row] * y[pt]                                          # t_i = y c - x s
     # One sort key per point: line label first, position along the line second (|t| < 100 m).
     lab = idx[inl]
-    key = lab * 200.0 + T.ravel()[sel]
+    key = lab * 200.0 + t_sel
     order = np.argsort(key)
     key = key[order]
     po = pt[order]
