@@ -5,7 +5,7 @@
 6. exit, 7. wall landmarks, 8. a way out seen (a framed gap of no returns). Steps 3 to 5 (the
 record's scene) run when a consumer first reads one of their fields. The supervisor
 calls this once per 10 Hz tick, through :class:`Vision`, which hands each scan the last one's
-e_z so that the compass searches only near it.
+e_z (turned by odometry's heading change) so that the compass fits the walls there.
 Degenerate scans (no valid beam, NaN or inf everywhere, too few points) give quality flags and a
 conservative record, never an exception.
 """
