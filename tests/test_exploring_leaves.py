@@ -167,20 +167,27 @@ def test_a_turn_the_guard_holds_gives_way_to_driving_unturned():
     assert math.hypot(w.c.command.vx, w.c.command.vy) <= 0.2 + 1e-9
 
 
-def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows():
-    import numpy as np
-
+def _stuck_beside(points) -> tuple[Explore, World]:
+    """Explore in a corridor, the robot 0.25 m left of its axis, the guard seeing ``points``,
+    run without progress for longer than its ``stuck_s``."""
     g = grid()
     corridor_x(g, -2.0, 2.0, 0.0, 1.0)
     w = World(g, pose=(0.0, 0.25, 0.0))
     guard = py_trees.blackboard.Client(name="test-guard")
     guard.register_key(key="guard_points", access=Access.WRITE, remap_to="/guard_points")
-    xs = np.linspace(-1.0, 1.0, 201)
-    guard.guard_points = np.column_stack([xs, np.full_like(xs, 0.24)])   # a wall 0.24 m left
+    guard.guard_points = points
     leaf = Explore(stuck_s=1.0, escape_s=1.0, escape_speed=0.1)
     for k in range(12):                               # no progress for more than stuck_s
         w.put(time=0.1 * k)
         tick(leaf)
+    return leaf, w
+
+
+def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows():
+    import numpy as np
+
+    xs = np.linspace(-1.0, 1.0, 201)
+    leaf, w = _stuck_beside(np.column_stack([xs, np.full_like(xs, 0.24)]))   # a wall 0.24 m left
     assert leaf.feedback_message.startswith("stuck")
     cmd = w.c.command
     assert cmd.vy < -0.05 and math.hypot(cmd.vx, cmd.vy) == pytest.approx(0.1)
@@ -189,20 +196,11 @@ def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows()
 def test_stuck_nose_first_in_a_gap_it_backs_out_when_nothing_ahead_is_clear():
     import numpy as np
 
-    g = grid()
-    corridor_x(g, -2.0, 2.0, 0.0, 1.0)
-    w = World(g, pose=(0.0, 0.25, 0.0))
-    guard = py_trees.blackboard.Client(name="test-guard-gap")
-    guard.register_key(key="guard_points", access=Access.WRITE, remap_to="/guard_points")
     ys = np.linspace(-0.3, 0.3, 61)
     xs = np.linspace(-0.05, 0.14, 20)
-    guard.guard_points = np.vstack([np.column_stack([np.full_like(ys, 0.13), ys]),   # ahead
-                                    np.column_stack([xs, np.full_like(xs, 0.225)]),  # left
-                                    np.column_stack([xs, np.full_like(xs, -0.225)])])  # right
-    leaf = Explore(stuck_s=1.0, escape_s=1.0, escape_speed=0.1)
-    for k in range(12):
-        w.put(time=0.1 * k)
-        tick(leaf)
+    leaf, w = _stuck_beside(np.vstack([np.column_stack([np.full_like(ys, 0.13), ys]),   # ahead
+                                       np.column_stack([xs, np.full_like(xs, 0.225)]),  # left
+                                       np.column_stack([xs, np.full_like(xs, -0.225)])]))  # right
     assert leaf.feedback_message.startswith("stuck")
     cmd = w.c.command
     assert cmd.vx < -0.05        # straight-ish back, the only way out
