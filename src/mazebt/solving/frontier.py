@@ -67,7 +67,8 @@ class FrontierConfig:
 
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
-            "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m", "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
+            "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
+            "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -166,6 +167,14 @@ class _Lattice:
     def xy(self, flat: np.ndarray | int):
         r, c = np.divmod(np.asarray(flat), self.cols)
         return self.x0 + (c + 0.5) * self.h, self.y0 + (r + 0.5) * self.h
+
+    def box(self, xy, r: int) -> tuple[int, int, int, int, int, int] | None:
+        """``(iy, ix, y0, y1, x0, x1)``: the cell of map point ``xy`` and the rows and columns
+        within ``r`` cells of it, clipped to the lattice; None when none is left."""
+        iy, ix = self.cell(*xy)
+        y0, y1 = max(0, iy - r), min(self.rows, iy + r + 1)
+        x0, x1 = max(0, ix - r), min(self.cols, ix + r + 1)
+        return None if y0 >= y1 or x0 >= x1 else (iy, ix, y0, y1, x0, x1)
 
 
 def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
@@ -324,13 +333,17 @@ def _fill_holes(cls: np.ndarray, max_cells: int) -> None:
 
 def _start_cell(lat: _Lattice, trav: np.ndarray, start, radius_m: float) -> int | None:
     """The robot's cell, or the nearest traversable cell within ``radius_m`` (flat; None if none)."""
-    iy, ix = lat.cell(*start)
-    r = max(1, int(math.ceil(radius_m / lat.h)))
-    y0, y1 = max(0, iy - r), min(lat.rows, iy + r + 1)
-    x0, x1 = max(0, ix - r), min(lat.cols, ix + r + 1)
-    if y0 >= y1 or x0 >= x1:
+    return _nearest_cell(trav, lat, start, max(1, int(math.ceil(radius_m / lat.h))))
+
+
+def _nearest_cell(mask: np.ndarray, lat: _Lattice, xy, radius: int) -> int | None:
+    """The cell of ``mask`` (rows x cols) nearest to map point ``xy`` within ``radius`` cells
+    (flat), or None."""
+    box = lat.box(xy, radius)
+    if box is None:
         return None
-    sub = trav[y0:y1, x0:x1]
+    iy, ix, y0, y1, x0, x1 = box
+    sub = mask[y0:y1, x0:x1]
     if not sub.any():
         return None
     yy, xx = np.nonzero(sub)
@@ -367,12 +380,10 @@ def _dijkstra(trav: np.ndarray, factor: np.ndarray, source: int, h: float):
 
 def _labels_near(labels: np.ndarray, lat: _Lattice, xy, radius_m: float) -> set[int]:
     """The labels (non-zero) of the cells within ``radius_m`` of map point ``xy``."""
-    iy, ix = lat.cell(*xy)
-    r = int(math.ceil(radius_m / lat.h))
-    y0, y1 = max(0, iy - r), min(lat.rows, iy + r + 1)
-    x0, x1 = max(0, ix - r), min(lat.cols, ix + r + 1)
-    if y0 >= y1 or x0 >= x1:
+    box = lat.box(xy, int(math.ceil(radius_m / lat.h)))
+    if box is None:
         return set()
+    iy, ix, y0, y1, x0, x1 = box
     yy, xx = np.mgrid[y0:y1, x0:x1]
     near = np.hypot(yy - iy, xx - ix) * lat.h <= radius_m
     found = labels[y0:y1, x0:x1][near]
@@ -381,17 +392,7 @@ def _labels_near(labels: np.ndarray, lat: _Lattice, xy, radius_m: float) -> set[
 
 def _nearest_reached(dist: np.ndarray, lat: _Lattice, xy, radius: int) -> int | None:
     """The reachable cell nearest to map point ``xy`` within ``radius`` cells (flat), or None."""
-    iy, ix = lat.cell(*xy)
-    y0, y1 = max(0, iy - radius), min(lat.rows, iy + radius + 1)
-    x0, x1 = max(0, ix - radius), min(lat.cols, ix + radius + 1)
-    if y0 >= y1 or x0 >= x1:
-        return None
-    sub = np.isfinite(dist.reshape(lat.rows, lat.cols)[y0:y1, x0:x1])
-    if not sub.any():
-        return None
-    yy, xx = np.nonzero(sub)
-    k = int(np.argmin((yy + y0 - iy) ** 2 + (xx + x0 - ix) ** 2))
-    return int((yy[k] + y0) * lat.cols + xx[k] + x0)
+    return _nearest_cell(np.isfinite(dist.reshape(lat.rows, lat.cols)), lat, xy, radius)
 
 
 def _known_beyond(cls: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float) -> float:

@@ -175,8 +175,9 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     below = np.maximum(share(oi, sr - 2, sc), share(oi, sr - 1, sc))
     above = np.maximum(share(oi, er + 1, sc), share(oi, er + 2, sc))
     walled = (below >= side_fraction) & (above >= side_fraction)
-    strong = walled & (np.maximum(share(ocum, sr - 2, sc), share(ocum, sr - 1, sc)) >= side_occupied) \
-        & (np.maximum(share(ocum, er + 1, sc), share(ocum, er + 2, sc)) >= side_occupied)
+    seen_below = np.maximum(share(ocum, sr - 2, sc), share(ocum, sr - 1, sc))
+    seen_above = np.maximum(share(ocum, er + 1, sc), share(ocum, er + 2, sc))
+    strong = walled & (seen_below >= side_occupied) & (seen_above >= side_occupied)
     keep = walled if weak else strong
     for r0, r1, col, st in zip(sr[keep], er[keep], sc[keep], strong[keep]):
         yield (int(r0) + int(r1)) // 2, int(col), int(r0), int(r1), bool(st)

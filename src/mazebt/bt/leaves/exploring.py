@@ -181,21 +181,21 @@ class Explore(Leaf):
                                 self._plan.clearance)
         self._watch_turn(now, pose, cmd)
         held = self._held.update(now, pose) or 0.0
-        if target.kind == "door" and left < self.p.door_ask_m and abs(math.remainder(
-                target.door.facing_rad - pose[2], math.tau)) <= self.p.door_view:
-            self.set("command", STOP)
-            self.feedback_message = f"in reach of door candidate {target.door.node}"
-            return Status.SUCCESS
-        if target.kind == "door" and left < self.p.door_reach_m and held >= self.p.door_hold_s \
-                and abs(math.remainder(target.door.facing_rad - pose[2], math.tau)) <= \
-                self.p.door_held_view:
-            # The guard keeps the body from the stand point (a narrow dead end): near enough to
-            # ask (the door within door_held_view of the heading).
-            self.set("command", STOP)
-            self.feedback_message = f"near door candidate {target.door.node}, held"
-            return Status.SUCCESS
-        if target.kind == "door" and left < motion.path.goal_tolerance:
+        if target.kind == "door":
+            # The door's facing off the heading: how it is seen, asked from and turned to.
             err = math.remainder(target.door.facing_rad - pose[2], math.tau)
+            if left < self.p.door_ask_m and abs(err) <= self.p.door_view:
+                self.set("command", STOP)
+                self.feedback_message = f"in reach of door candidate {target.door.node}"
+                return Status.SUCCESS
+            if left < self.p.door_reach_m and held >= self.p.door_hold_s and \
+                    abs(err) <= self.p.door_held_view:
+                # The guard keeps the body from the stand point (a narrow dead end): near
+                # enough to ask (the door within door_held_view of the heading).
+                self.set("command", STOP)
+                self.feedback_message = f"near door candidate {target.door.node}, held"
+                return Status.SUCCESS
+        if target.kind == "door" and left < motion.path.goal_tolerance:
             turning = self._last_heading is None or \
                 abs(math.remainder(pose[2] - self._last_heading, math.tau)) > 0.01
             self._turn_stalled = 0 if turning else self._turn_stalled + 1
@@ -215,9 +215,10 @@ class Explore(Leaf):
         """A slow move the safety guard lets through whole, to get the body out of a spot where
         it cannot follow the path: of slow translations in 15 directions the laser sees (when
         none is clear, and the guard lets the base back through covered space, 7 directions
-        toward the blind cone), each with and without a turn either way, checked against the points the guard checked last
-        tick, the one most along the push away from the near returns (their inverse-square
-        weighted mean direction). None when nothing is near or no move is clear."""
+        toward the blind cone), each with and without a turn either way, checked against the
+        points the guard checked last tick, the one most along the push away from the near
+        returns (their inverse-square weighted mean direction). None when nothing is near or no
+        move is clear."""
         pts = self.get("guard_points")
         if pts is None and perception is not None:
             pts = perception.points
