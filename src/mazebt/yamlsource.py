@@ -17,6 +17,10 @@ from mazebt.errors import Problem, UserError, read_text
 
 KeyPath = tuple
 
+# libyaml's parser gives the same nodes, marks and data as the pure-Python one, about 7 x faster
+# (it is most of a run's start-up); PyYAML built without libyaml falls back to the latter.
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
 
 def format_path(path: KeyPath) -> str:
     """``("walls", 3, 1)`` -> ``walls[3][1]``."""
@@ -64,7 +68,7 @@ def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> None:
 def loads(text: str, name: str = "<string>") -> tuple[Any, Source]:
     """Parse YAML text; malformed YAML becomes a :class:`UserError` with its line."""
     source = Source(name)
-    loader = yaml.SafeLoader(text)
+    loader = _Loader(text)
     try:
         # Compose once; the same node tree gives both the data and the line numbers.
         node = loader.get_single_node()
