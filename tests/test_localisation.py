@@ -359,3 +359,18 @@ def test_stacked_residual_wraps_the_angle():
     assert est.pose[2] == pytest.approx(truth[2], abs=3e-4)      # pulled by 0.003, not 2 pi
     x_ref, _ = _sequential(prior, p0, [(obs[0], m[3]), (obs[1], m[0])])
     assert np.array(est.pose) == pytest.approx(x_ref, abs=1e-6)
+
+
+def test_symmetric_3x3_inverse_by_cofactors():
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        a = rng.normal(size=(3, 3))
+        m = a @ a.T + np.diag(rng.uniform(1e-8, 1e-2, 3))       # positive definite, badly scaled
+        up = (m[0, 0], m[0, 1], m[0, 2], m[1, 1], m[1, 2], m[2, 2])
+        q = loc._inv_sym3(*up)
+        ref = np.linalg.inv(m)
+        got = np.array([[q[0], q[1], q[2]], [q[1], q[3], q[4]], [q[2], q[4], q[5]]])
+        assert np.allclose(got @ m, np.eye(3), atol=1e-6)
+        assert np.allclose(got, ref, rtol=1e-6, atol=1e-9 * np.abs(ref).max())
+    assert loc._inv_sym3(1.0, 0.0, 0.0, -1.0, 0.0, 1.0) is None        # indefinite
+    assert loc._inv_sym3(1.0, 1.0, 0.0, 1.0, 0.0, 1.0) is None         # singular

@@ -256,6 +256,21 @@ def residual(z: np.ndarray, hx: np.ndarray) -> np.ndarray:
 
 
 # ---- the filter ------------------------------------------------------------------------------
+def _inv_sym3(a: float, b: float, c: float, d: float, e: float, f: float
+              ) -> tuple[float, float, float, float, float, float] | None:
+    """The inverse of the symmetric ``[[a, b, c], [b, d, e], [c, e, f]]`` by its cofactors, as
+    the same upper triangle; None unless it is positive definite (its leading minors > 0).
+
+    A 3 x 3 in plain floats: numpy's per-call overhead on it is far more than the arithmetic."""
+    m_ad = a * d - b * b
+    co_a, co_b, co_c = d * f - e * e, c * e - b * f, b * e - c * d
+    det = a * co_a + b * co_b + c * co_c
+    if not (a > 0.0 and m_ad > 0.0 and det > 0.0):
+        return None
+    k = 1.0 / det
+    return (co_a * k, co_b * k, co_c * k, (a * f - c * c) * k, (b * c - a * e) * k, m_ad * k)
+
+
 class _PoseEKF(ExtendedKalmanFilter):
     """filterpy's EKF with the nonlinear motion model ``f`` in the prediction of x."""
 
@@ -486,12 +501,21 @@ class Localiser:
 
         The m landmarks that pass are stacked, ``z = [z_1; ...; z_m]``, ``H = [H_1; ...; H_m]``
         (2m x 3), ``nu = [nu_1; ...; nu_m]``, ``R = blockdiag(R_1, ..., R_m)`` (the landmarks'
-        errors are independent given the pose), and one update is made (Joseph form)::
+        errors are independent given the pose), and one update is made. It is made in
+        information form, which with R block-diagonal needs only 3 x 3 sums and two 3 x 3
+        inverses (no 2m x 2m solve)::
 
-            S   = H P^- H^T + R
-            K   = P^- H^T S^-1
-            x^+ = x^- + K nu                   (theta wrapped)
-            P^+ = (I - K H) P^- (I - K H)^T + K R K^T
+            P^+ = (P^-^-1 + H^T R^-1 H)^-1 = (P^-^-1 + sum_i H_i^T R_i^-1 H_i)^-1
+            K   = P^+ H^T R^-1             (= P^- H^T (H P^- H^T + R)^-1)
+            x^+ = x^- + K nu = x^- + P^+ sum_i H_i^T R_i^-1 nu_i     (theta wrapped)
+
+        With ``W_i = R_i^-1 = [[w_aa, w_ap], [w_ap, w_pp]]``, ``u_i = -e_i c_i``,
+        ``v_i = -e_i s_i`` and ``g_i = W_i nu_i``::
+
+            H_i^T W_i H_i = [[ w_pp u^2,  w_pp u v,  -w_ap u ],
+                             [ w_pp u v,  w_pp v^2,  -w_ap v ],
+                             [ -w_ap u,   -w_ap v,    w_aa   ]]
+            H_i^T g_i     = ( u g_p, v g_p, -g_a )
 
         h is linear in x and H does not depend on it, so this equals m sequential updates,
         except that the flip, ``H_w`` and the gates are evaluated once, at the prior: the same to
@@ -515,9 +539,9 @@ class Localiser:
         gate = self.config.measurement.update_gate_chi2
         two_pi = motion_model.TWO_PI
         ok: list[bool] = []
-        h_rows: list[tuple[float, float, float]] = []
-        nus: list[float] = []
-        blocks: list[tuple[float, float, float]] = []
+        info = [0.0] * 6          # H^T R^-1 H, upper triangle (xx, xy, xt, yy, yt, tt)
+        gain_b = [0.0] * 3        # H^T R^-1 nu
+        used = 0
         for z, j in zip(rows, walls):
             w = self.wall_map[j]
             c, s = math.cos(w.alpha), math.sin(w.alpha)
@@ -537,33 +561,39 @@ class Localiser:
             det = s_aa * s_pp - s_ap * s_ap
             passed = det > 0.0 and (s_pp * nu_a * nu_a - 2.0 * s_ap * nu_a * nu_p
                                     + s_aa * nu_p * nu_p) / det <= gate   # NaN: False
+            det_r = r_aa * r_pp - r_ap * r_ap
+            passed = passed and det_r > 0.0
             ok.append(passed)
             if passed:
-                h_rows += [(0.0, 0.0, -1.0), (-e * c, -e * s, 0.0)]
-                nus += [nu_a, nu_p]
-                blocks.append((r_aa, r_ap, r_pp))
-        m = len(blocks)
-        if m == 0:
+                # this landmark's share of the information H^T R^-1 H and of H^T R^-1 nu
+                w_aa, w_ap, w_pp = r_pp / det_r, -r_ap / det_r, r_aa / det_r
+                u, v = -e * c, -e * s
+                g_a, g_p = w_aa * nu_a + w_ap * nu_p, w_ap * nu_a + w_pp * nu_p
+                info[0] += w_pp * u * u
+                info[1] += w_pp * u * v
+                info[2] -= w_ap * u
+                info[3] += w_pp * v * v
+                info[4] -= w_ap * v
+                info[5] += w_aa
+                gain_b[0] += u * g_p
+                gain_b[1] += v * g_p
+                gain_b[2] -= g_a
+                used += 1
+        if used == 0:
             return ok
-        hs = np.array(h_rows)
-        rs = np.zeros((2 * m, 2 * m))
-        for i, (r_aa, r_ap, r_pp) in enumerate(blocks):
-            rs[2 * i, 2 * i], rs[2 * i + 1, 2 * i + 1] = r_aa, r_pp
-            rs[2 * i, 2 * i + 1] = rs[2 * i + 1, 2 * i] = r_ap
-        pht = p @ hs.T
-        s_all = hs @ pht + rs
-        try:
-            kg = np.linalg.solve(s_all, pht.T).T                          # P H^T S^-1 (S = S^T)
-        except np.linalg.LinAlgError:
+        prior_info = _inv_sym3(pxx, pxy, pxt, pyy, pyt, ptt)
+        if prior_info is None:
             return [False] * len(ok)
-        nu = np.array(nus)
-        xn = xv[:, 0] + kg @ nu
-        xn[2] = (xn[2] + math.pi) % two_pi - math.pi
-        ikh = np.eye(3) - kg @ hs
-        pn = ikh @ p @ ikh.T + kg @ rs @ kg.T
-        ekf.x = xn.reshape(3, 1)
-        ekf.P = 0.5 * (pn + pn.T)
-        ekf.y, ekf.K, ekf.S = nu, kg, s_all      # filterpy's names, for inspection
+        post = _inv_sym3(*(a + b for a, b in zip(prior_info, info)))
+        if post is None:
+            return [False] * len(ok)
+        qxx, qxy, qxt, qyy, qyt, qtt = post
+        b0, b1, b2 = gain_b
+        xn = np.array([[x + qxx * b0 + qxy * b1 + qxt * b2],
+                       [y + qxy * b0 + qyy * b1 + qyt * b2],
+                       [(th + qxt * b0 + qyt * b1 + qtt * b2 + math.pi) % two_pi - math.pi]])
+        ekf.x = xn
+        ekf.P = np.array([[qxx, qxy, qxt], [qxy, qyy, qyt], [qxt, qyt, qtt]])
         return ok
 
     def update(self, landmarks: Sequence[WallLine]) -> Estimate:
