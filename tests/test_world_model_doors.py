@@ -24,17 +24,20 @@ def _doors(wm: WorldModel):
             if any(r.state is S.DOOR for r in wm.graph.openings(n).values())]
 
 
-def test_a_door_sized_dead_end_in_the_grid_becomes_one_door_node():
+@pytest.mark.parametrize("front, ticks", [(1.8, 30), (3.0, 60)])
+def test_a_door_sized_dead_end_in_the_grid_becomes_one_door_node(front, ticks):
+    # Near the robot (within door_search_radius_m) the next search finds it; farther only the
+    # search over all the grid, every door_search_full_every-th search (every 5 s).
     wm = _model()
-    scan = scan_corridor(1.0, front=2.0)
-    for k in range(30):
+    scan = scan_corridor(1.0, front=front)
+    for k in range(ticks):
         wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
     assert wm.occupancy is not None and wm.bb.occupancy is wm.occupancy
     doors = _doors(wm)
     assert len(doors) == 1
     node, (x, y) = doors[0]
-    assert x == pytest.approx(2.0 - wm.config.door_stand_m, abs=0.08) and y == pytest.approx(0.0,
-                                                                                             abs=0.08)
+    assert x == pytest.approx(front - wm.config.door_stand_m, abs=0.08) and \
+        y == pytest.approx(0.0, abs=0.08)
     assert D.E in wm.graph.openings(node)
 
 

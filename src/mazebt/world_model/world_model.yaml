@@ -9,7 +9,8 @@ occupancy_every: 2    # fold every n-th scan into it (5 Hz is plenty for a map; 
 door_merge_m: 0.6     # a door candidate seen this close to a known one is the same door [m]
 door_search_every: 5  # look for door-sized dead ends every n-th scan the grid takes (1 Hz);
                       # a search's four directions run on four ticks that fold in no scan
-door_search_radius_m: 3.0  # ... within this of the robot, to bound the cost [m]
+door_search_radius_m: 2.0  # ... within this of the robot, to bound the cost [m] (3.0 gave the same
+                           # exits, 199 of 200 over two seeds, searching 2.25 x the area)
 door_search_full_every: 5  # ... and every n-th search over all the grid has seen: a door seen
                            # only from afar (a long corridor ending in it) is a candidate too
 door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]
