@@ -218,3 +218,26 @@ def test_the_door_already_aimed_at_is_kept_against_a_slightly_cheaper_frontier()
     kept = plan(g, (0.0, 0.0), 0.0, (door,), config=cfg,
                 previous=Target("door", door.xy, 2.0, door=door))
     assert kept.target.kind == "door"
+
+
+def test_once_a_door_opened_what_lies_beyond_it_comes_first():
+    # A corridor open at both ends; a door opened across it at x = 1 (stand point 0.6 m, facing
+    # east). The robot, west of it and facing west, would take the nearer west end; the east
+    # end lies beyond the door.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 1.0)
+    door = DoorSite("n0", (0.6, 0.0), 0.0)
+    assert plan(g, (-0.5, 0.0), math.pi).target.xy[0] < -1.5
+    p = plan(g, (-0.5, 0.0), math.pi, opened=(door,))
+    assert p.target.xy[0] > 2.5
+    off = dataclasses.replace(load_frontier_config(), near_side_cost_m=0.0)
+    assert plan(g, (-0.5, 0.0), math.pi, config=off, opened=(door,)).target.xy[0] < -1.5
+
+
+def test_a_door_bypassed_round_its_side_gives_no_preference():
+    # The same in an open area 3 m wide: the cut across the door's line (at most 0.8 m to
+    # either side) does not separate the two sides, so the nearer west end is taken.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 3.0)
+    door = DoorSite("n0", (0.6, 0.0), 0.0)
+    assert plan(g, (-0.5, 0.0), math.pi, opened=(door,)).target.xy[0] < -1.5

@@ -61,6 +61,7 @@ class FrontierConfig:
     door_cost_m: float
     door_known_cost_m: float
     door_beyond_m: float
+    near_side_cost_m: float
     start_search_m: float
     path_step_m: float
     avoid_m: float
@@ -68,7 +69,7 @@ class FrontierConfig:
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
-            "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
+            "door_beyond_m", "near_side_cost_m", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -180,7 +181,8 @@ class _Lattice:
 def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
          doors: tuple[DoorSite, ...] = (), config: FrontierConfig | None = None,
          previous: Target | None = None,
-         avoid: tuple[tuple[float, float], ...] = ()) -> Plan | None:
+         avoid: tuple[tuple[float, float], ...] = (),
+         opened: tuple[DoorSite, ...] = ()) -> Plan | None:
     """The cheapest frontier or door candidate and the path to it.
 
     Args:
@@ -191,6 +193,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         config: solver parameters (packaged defaults when None).
         previous: the target of the last plan (for hysteresis).
         avoid: goals the robot could not reach lately: targets within ``avoid_m`` are skipped.
+        opened: door candidates that opened: targets not on the far side of one (not reached
+            through it) cost ``near_side_cost_m`` more.
 
     Returns:
         The plan, or None when no frontier and no door candidate can be reached.
@@ -203,6 +207,11 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     rows, cols = lat.rows, lat.cols
 
     candidates: list[tuple[float, Target, int]] = []
+    far = _far_side(cls, trav, lat, opened) if opened and cfg.near_side_cost_m > 0 else None
+
+    def near_side(cell: int) -> float:
+        return 0.0 if far is None or far.flat[cell] else cfg.near_side_cost_m
+
     near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
     frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
     if frontier.any():
@@ -224,7 +233,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             xy = (float(x), float(y))
             if any(math.dist(xy, q) < cfg.avoid_m for q in avoid):
                 continue
-            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg)
+            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg) + near_side(cell)
             if lab in kept:
                 score -= cfg.keep_goal_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
@@ -235,7 +244,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         if cell is None:
             continue
         score = float(dist[cell]) + cfg.door_cost_m + \
-            cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m)
+            cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m) + \
+            near_side(cell)
         if previous is not None and previous.door is not None and \
                 previous.door.node == door.node:
             score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
@@ -415,6 +425,52 @@ def _known_beyond(cls: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float
         return 0.0
     # Cells outside the window were never touched by a beam: unknown.
     return float(np.count_nonzero(cls[iy[inside], ix[inside]] != UNKNOWN)) / a.size
+
+
+def _far_side(cls: np.ndarray, trav: np.ndarray, lat: _Lattice,
+              opened: tuple[DoorSite, ...]) -> np.ndarray | None:
+    """The traversable cells on the far side of the doors that opened (rows x cols, bool): those
+    connected to the space behind a door's end wall without crossing the door's line. None when
+    no door's far side is known or it is also reached round the door (a loop bypasses it).
+
+    The door's line is cut across the gap it left: from the middle of the end wall (0.4 m past
+    the stand point) outward until a wall, 0.3 to 0.55 m past the stand point, at most 0.8 m to
+    either side; the cut cells are on neither side.
+    """
+    far = np.zeros(trav.shape, dtype=bool)
+    found = False
+    h = lat.h
+
+    def cell(door, a, b):
+        c, s = math.cos(door.facing_rad), math.sin(door.facing_rad)
+        iy, ix = lat.cell(door.xy[0] + c * a - s * b, door.xy[1] + s * a + c * b)
+        return (iy, ix) if 0 <= iy < lat.rows and 0 <= ix < lat.cols else None
+
+    for door in opened:
+        free = trav.copy()
+        for along in np.arange(0.30, 0.55 + 1e-9, 0.5 * h):
+            for sign in (1.0, -1.0):
+                for across in np.arange(0.0, 0.8 + 1e-9, 0.5 * h):
+                    rc = cell(door, along, sign * across)
+                    if rc is None or cls[rc] == OCCUPIED:
+                        break
+                    free[rc] = False
+        labels, _ = ndimage.label(free)
+
+        def first_label(alongs):
+            for a in alongs:
+                rc = cell(door, a, 0.0)
+                if rc is not None and labels[rc] > 0:
+                    return labels[rc]
+            return 0
+
+        beyond = first_label(np.arange(0.6, 1.2 + 1e-9, 0.5 * h))
+        before = first_label(np.arange(0.25, -0.5 - 1e-9, -0.5 * h))
+        if beyond == 0 or beyond == before:
+            continue
+        far |= labels == beyond
+        found = True
+    return far if found else None
 
 
 def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:

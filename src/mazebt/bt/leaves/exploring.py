@@ -28,9 +28,9 @@ from mazebt.vision.perception import JunctionKind
 from mazebt.world_model.junction_graph import Direction, OpeningState
 
 
-def door_sites(graph, exclude=frozenset()) -> tuple[DoorSite, ...]:
+def door_sites(graph, exclude=frozenset(), state=OpeningState.DOOR) -> tuple[DoorSite, ...]:
     """The graph's door candidates not tried yet (dead-end nodes with a DOOR opening), but the
-    nodes in ``exclude``."""
+    nodes in ``exclude``; with ``state=EXPLORED`` the candidates that opened (``door_tried``)."""
     if graph is None:
         return ()
     out = []
@@ -38,7 +38,7 @@ def door_sites(graph, exclude=frozenset()) -> tuple[DoorSite, ...]:
         if graph.kind(node) is not JunctionKind.DEAD_END or node in exclude:
             continue
         for d, rec in graph.openings(node).items():
-            if rec.state is OpeningState.DOOR:
+            if rec.state is state:
                 out.append(DoorSite(node, graph.position(node), d.angle))
     return tuple(out)
 
@@ -147,17 +147,20 @@ class Explore(Leaf):
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
             weak = self.get("weak_doors", frozenset()) or frozenset()
             doors = door_sites(self.get("graph"), exclude=weak)
+            # Doors that opened: what lies beyond them comes first.
+            opened = door_sites(self.get("graph"), state=OpeningState.EXPLORED)
             self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
-                              tuple(q for _, q in self._avoid))
+                              tuple(q for _, q in self._avoid), opened)
             if self._plan is None and self._avoid:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
-                self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous)
+                self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
+                                  opened=opened)
             if self._plan is None and weak:
                 # Nothing else left: the dead ends whose side walls were hardly seen (a door
                 # at the end of a long corridor seen only from its far end).
                 self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
-                                  self._config, previous)
+                                  self._config, previous, opened=opened)
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
