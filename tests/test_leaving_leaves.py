@@ -122,3 +122,17 @@ def test_the_way_to_the_gap_goes_round_a_wall_in_between():
     assert tick(leaf) == Status.RUNNING
     assert min(leaf._path[:, 0]) < -0.05         # round the wall's west end
     assert abs(leaf._path[-1, 1] - 2.05) < 0.06
+
+
+def test_no_headway_along_the_path_fails_even_while_the_base_moves():
+    # The guard lets the base turn to and fro but not go on: never still, never nearer.
+    pose = (-0.5, 0.2, 0.0)
+    w = World(_box_with_gap(), pose)
+    w.put(perception=_seen_gap(pose, (0.6, 1.5)))
+    leaf = HeadOutSquare(stuck_s=4.0, gain_s=3.0, retry_s=10.0)
+    for k in range(30):
+        w.put(time=0.1 * k)
+        w.w.pose = (-0.5, 0.2, 0.3 * (k % 2))      # turning back and forth in place
+        assert tick(leaf) == Status.RUNNING
+    w.put(time=3.1)
+    assert tick(leaf) == Status.FAILURE and w.c.command == STOP

@@ -97,8 +97,9 @@ class HeadOutSquare(Leaf):
     mouth it is not). The path goes round the walls to a point ``in_m`` inside the gap (the
     frontier planner's costs), then straight out. RUNNING on the way and while standing at the
     end (the run ends there when the robot is inside the exit); FAILURE when there is no gap or
-    map to fix the path from, when the guard holds the base for ``stuck_s`` (and then at once for
-    ``retry_s``, while exploring moves the robot), or after standing
+    map to fix the path from, when the guard holds the base for ``stuck_s`` or the path left to
+    go gets no shorter for ``gain_s`` (and then at once for ``retry_s``, while exploring moves
+    the robot), or after standing
     at the end for ``settle_s`` (that was no exit: exploring takes over).
     """
 
@@ -114,6 +115,10 @@ class HeadOutSquare(Leaf):
         Param("speed", float, 0.45, "speed along the path [m/s]", minimum=0.0),
         Param("stuck_s", float, 4.0, "no progress (5 cm or 0.1 rad) for this long on the way: "
               "FAILURE, exploring takes over [s]", minimum=0.0),
+        Param("gain_s", float, 8.0, "the path left to go not 5 cm shorter than its least for "
+              "this long: as held (the guard refused the way through the gap's corner while "
+              "the base turned to and fro, never still: gen_maze_15 stood there 180 s) [s]",
+              minimum=0.0),
         Param("retry_s", float, 10.0, "after that, FAILURE at once for this long [s]",
               minimum=0.0),
         Param("settle_s", float, 2.0, "standing at the end this long without the run ending: "
@@ -130,6 +135,7 @@ class HeadOutSquare(Leaf):
         self._path: np.ndarray | None = None
         self._progress = Stillness(0.05, 0.1)
         self._arrived: float | None = None
+        self._least: tuple[float, float] | None = None     # (least path left [m], when)
         w, pose, grid = self.get("perception"), self.get("pose"), self.get("occupancy")
         w = None if w is None else w.way_out
         if w is None or pose is None or grid is None:
@@ -158,14 +164,18 @@ class HeadOutSquare(Leaf):
             self.feedback_message = "no way out to head for"
             return Status.FAILURE
         still = self._progress.update(now, pose)
-        if still is not None and still >= self.p.stuck_s and self._arrived is None:
+        params = dataclasses.replace(motion.path, speed=min(motion.path.speed, self.p.speed))
+        cmd, left = follow_path(pose, self._path, params, robot.limits.v_max,
+                                robot.limits.omega_max, robot.gains.get("k_z", 1.0))
+        if self._least is None or left < self._least[0] - 0.05:
+            self._least = (left, now)
+        no_gain = now - self._least[1] >= self.p.gain_s
+        if (no_gain or (still is not None and still >= self.p.stuck_s)) and \
+                self._arrived is None:
             self.set("command", STOP)
             self._held_until = now + self.p.retry_s
             self.feedback_message = "held on the way out"
             return Status.FAILURE
-        params = dataclasses.replace(motion.path, speed=min(motion.path.speed, self.p.speed))
-        cmd, left = follow_path(pose, self._path, params, robot.limits.v_max,
-                                robot.limits.omega_max, robot.gains.get("k_z", 1.0))
         if left < motion.path.goal_tolerance:
             self._arrived = now if self._arrived is None else self._arrived
             self.set("command", STOP)
