@@ -266,3 +266,19 @@ def test_in_reach_of_a_door_candidate_it_stops_and_asks_without_driving_in_or_tu
     assert status == Status.RUNNING and w.c.command.vx > 0.1
     status, _ = first((1.25, 0.1, 1.4))              # in reach, but the door 1.4 rad off
     assert status == Status.RUNNING
+
+
+def test_once_a_door_opened_the_other_candidates_wait_until_nothing_else_is_left():
+    g = JunctionGraph()
+    g.add_node(-1.0, 0.0, K.DEAD_END, {D.W: S.EXPLORED})     # the door that opened
+    other = g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    assert [s.node for s in door_sites(g, state=S.EXPLORED)] != [other]
+    w = World(_closed_corridor(), graph=g)
+    tick(Explore())                                # nothing else: the other one is driven to
+    assert w.w.target.kind == "door" and w.w.target.door.node == other
+    w2 = World(_open_corridor(), graph=g)
+    tick(Explore(door_cost_m=0.0))                 # a frontier left: it comes first
+    assert w2.w.target.kind == "frontier"
+    w3 = World(_open_corridor(), graph=g)
+    tick(Explore(door_cost_m=0.0, one_door=False))
+    assert w3.w.target.kind == "door"

@@ -92,6 +92,9 @@ class Explore(Leaf):
               minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
+        Param("one_door", bool, True, "the maze has one door: once a candidate opened, the "
+              "others are tried only when nothing else is left (at be6784d 40 of 185 tries in "
+              "100 runs came after the door had opened)"),
     )
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
@@ -146,9 +149,10 @@ class Explore(Leaf):
             previous = self._plan.target if self._plan is not None and not stuck else None
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
             weak = self.get("weak_doors", frozenset()) or frozenset()
-            doors = door_sites(self.get("graph"), exclude=weak)
             # Doors that opened: what lies beyond them comes first.
             opened = door_sites(self.get("graph"), state=OpeningState.EXPLORED)
+            doors = () if opened and self.p.one_door else \
+                door_sites(self.get("graph"), exclude=weak)
             self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
                               tuple(q for _, q in self._avoid), opened)
             if self._plan is None and self._avoid:
@@ -156,9 +160,10 @@ class Explore(Leaf):
                 self._avoid = []
                 self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
                                   opened=opened)
-            if self._plan is None and weak:
+            if self._plan is None and (weak or (opened and self.p.one_door)):
                 # Nothing else left: the dead ends whose side walls were hardly seen (a door
-                # at the end of a long corridor seen only from its far end).
+                # at the end of a long corridor seen only from its far end), and, once a door
+                # opened, the other candidates.
                 self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
                                   self._config, previous, opened=opened)
             self._planned_at = now
