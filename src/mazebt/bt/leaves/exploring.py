@@ -153,8 +153,16 @@ class Explore(Leaf):
             opened = door_sites(self.get("graph"), state=OpeningState.EXPLORED)
             doors = () if opened and self.p.one_door else \
                 door_sites(self.get("graph"), exclude=weak)
-            self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
-                              tuple(q for _, q in self._avoid), opened)
+            avoid = tuple(q for _, q in self._avoid)
+            self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous, avoid,
+                              opened)
+            if self._plan is None and avoid and opened and self.p.one_door:
+                # Held off the goals left beyond the door (one in the blind cone of a robot
+                # that cannot turn where it stands: gen_maze_48 and 73 stood there to the time
+                # limit): the other candidates move it meanwhile.
+                self._plan = plan(grid, pose[:2], pose[2],
+                                  door_sites(self.get("graph"), exclude=weak), self._config,
+                                  previous, avoid, opened)
             if self._plan is None and self._avoid:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
