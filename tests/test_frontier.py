@@ -241,3 +241,14 @@ def test_a_door_bypassed_round_its_side_gives_no_preference():
     corridor_x(g, -2.0, 3.0, 0.0, 3.0)
     door = DoorSite("n0", (0.6, 0.0), 0.0)
     assert plan(g, (-0.5, 0.0), math.pi, opened=(door,)).target.xy[0] < -1.5
+
+
+def test_a_frontier_beyond_every_wall_seen_comes_first():
+    # A corridor whose walls end at x = 3; beyond them free space the laser saw out through the
+    # exit (x 3..4.2). The robot near the west end faces it.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 1.0)
+    paint(g, 3.0, -0.5, 4.2, 0.5, FREE_L)
+    assert plan(g, (-1.0, 0.0), math.pi).target.xy[0] > 3.0
+    off = dataclasses.replace(load_frontier_config(), outside_bonus_m=0.0)
+    assert plan(g, (-1.0, 0.0), math.pi, config=off).target.xy[0] < -1.5

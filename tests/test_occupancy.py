@@ -54,12 +54,26 @@ def test_a_wall_that_appears_flips_free_cells_within_a_few_scans():
     assert OCCUPIED in (_cls(g, 1.49, 0.0), _cls(g, 1.51, 0.0))
 
 
-def test_no_return_clears_only_part_of_the_line():
+def test_a_dropout_clears_only_part_of_the_line():
+    # A wall 1 m away all round, but for a few beams straight ahead that return nothing.
+    g = OccupancyGrid(centre=(0.0, 0.0))
+    scan = scan_from_points(lambda a: np.where(np.abs(a) < 0.007, np.inf, 1.0))
+    assert 2 <= np.isinf(scan.ranges).sum() < g.config.no_return_run
+    for _ in range(3):
+        g.integrate((0.0, 0.0, 0.0), scan)
+    reach = g.config.no_return_free_m
+    assert _cls(g, reach - 0.2, 0.0) == FREE
+    assert _cls(g, reach + 0.3, 0.0) == UNKNOWN
+
+
+def test_a_run_of_beams_without_a_return_clears_farther():
+    # A gap the laser looks out through (the exit): its line is cleared to no_return_run_free_m.
     g = OccupancyGrid(centre=(0.0, 0.0))
     scan = scan_from_points(lambda a: np.full_like(a, np.inf))
     for _ in range(3):
         g.integrate((0.0, 0.0, 0.0), scan)
-    reach = g.config.no_return_free_m
+    reach = g.config.no_return_run_free_m
+    assert reach > g.config.no_return_free_m + 1.0
     assert _cls(g, reach - 0.2, 0.0) == FREE
     assert _cls(g, reach + 0.3, 0.0) == UNKNOWN
 

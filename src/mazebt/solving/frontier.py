@@ -62,6 +62,8 @@ class FrontierConfig:
     door_known_cost_m: float
     door_beyond_m: float
     near_side_cost_m: float
+    outside_bonus_m: float
+    outside_margin_m: float
     start_search_m: float
     path_step_m: float
     avoid_m: float
@@ -69,7 +71,8 @@ class FrontierConfig:
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
-            "door_beyond_m", "near_side_cost_m", "start_search_m", "path_step_m", "avoid_m")
+            "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
+            "outside_margin_m", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -225,6 +228,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         min_cells = max(1, int(math.ceil(cfg.min_frontier_cells / cfg.coarsen)))
         kept = _labels_near(labels, lat, previous.xy, cfg.keep_goal_radius_m) \
             if previous is not None and previous.kind == "frontier" else set()
+        outside = _labels_outside(labels, cls, int(round(cfg.outside_margin_m / lat.h))) \
+            if cfg.outside_bonus_m > 0 else set()
         for cell in order[first]:
             lab = flat_labels[cell]
             if sizes[lab] < min_cells:
@@ -236,6 +241,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg) + near_side(cell)
             if lab in kept:
                 score -= cfg.keep_goal_m
+            if lab in outside:
+                score -= cfg.outside_bonus_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
     for door in doors:
         if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
@@ -397,6 +404,20 @@ def _labels_near(labels: np.ndarray, lat: _Lattice, xy, radius_m: float) -> set[
     yy, xx = np.mgrid[y0:y1, x0:x1]
     near = np.hypot(yy - iy, xx - ix) * lat.h <= radius_m
     found = labels[y0:y1, x0:x1][near]
+    return set(int(v) for v in np.unique(found[found > 0]))
+
+
+def _labels_outside(labels: np.ndarray, cls: np.ndarray, margin: int) -> set[int]:
+    """The labels (non-zero) with a cell more than ``margin`` cells outside the bounding box of
+    the occupied cells: free space beyond every wall seen, which only beams that returned
+    nothing (through the exit) clear."""
+    occ = cls == OCCUPIED
+    rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
+    if rows.size == 0:
+        return set()
+    r0, r1, c0, c1 = rows[0] - margin, rows[-1] + margin, cols[0] - margin, cols[-1] + margin
+    found = np.concatenate([labels[:max(r0, 0)].ravel(), labels[r1 + 1:].ravel(),
+                            labels[:, :max(c0, 0)].ravel(), labels[:, c1 + 1:].ravel()])
     return set(int(v) for v in np.unique(found[found > 0]))
 
 

@@ -22,6 +22,10 @@ near_side_cost_m: 10.0    # once a door has opened, frontiers and door candidate
                           # (not reached through it) cost this much extra [m]: the course's one
                           # door leads on; exploring the near side first cost half the time of
                           # the slow runs (gen_maze_73: door open at 23 s, 146 s more); 0: off
+outside_bonus_m: 10.0     # a frontier group reaching outside the box of the occupied cells costs
+                          # this much less [m]: free space beyond every wall seen was seen through
+                          # the exit (occupancy.yaml no_return_run); 0: off
+outside_margin_m: 0.30    # ... that far outside it [m]
 start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
 path_step_m: 0.20         # path points are about this far apart [m]
 avoid_m: 0.5              # a goal the robot got stuck on keeps frontiers this near out of the plan [m]

@@ -10,7 +10,8 @@ updated per scan with the inverse sensor model of a beam: the cells a beam passe
 ``l += l_free`` (< 0), the cell it ends in gets ``l += l_hit`` (> 0), and l is clamped to
 ``[l_min, l_max]`` so that a wall that appears (or a door that opens) flips its cells within a
 few scans. A beam without a return frees ``no_return_free_m`` of its line: at a dropout this may
-wrongly clear a wall cell, which the next scans set back.
+wrongly clear a wall cell, which the next scans set back. A run of ``no_return_run`` beams without
+a return looks out of the maze through the exit and frees ``no_return_run_free_m``.
 
 The grid is fixed in size (``extent_m`` square, centred at the first pose) and lives in the map
 frame of the world model's pose, so it inherits the localiser's corrections as they come.
@@ -43,6 +44,8 @@ class OccupancyConfig:
     beam_stride: int
     free_range_m: float
     no_return_free_m: float
+    no_return_run: int
+    no_return_run_free_m: float
     l_hit: float
     l_free: float
     l_min: float
@@ -51,7 +54,8 @@ class OccupancyConfig:
     free_below: float
 
 
-_NUMBERS = ("cell_m", "extent_m", "free_range_m", "no_return_free_m", "l_hit", "l_free",
+_NUMBERS = ("cell_m", "extent_m", "free_range_m", "no_return_free_m", "no_return_run_free_m",
+            "l_hit", "l_free",
             "l_min", "l_max", "occupied_above", "free_below")
 
 
@@ -70,7 +74,7 @@ def _default() -> OccupancyConfig:
 
 
 def _load(path: Path) -> OccupancyConfig:
-    values, c = flat_numbers(path, _NUMBERS, ("beam_stride",))
+    values, c = flat_numbers(path, _NUMBERS, ("beam_stride", "no_return_run"))
     for key in ("cell_m", "extent_m", "free_range_m", "l_hit"):
         if values[key] <= 0:
             c.fail((key,), f"must be positive, got {values[key]}")
@@ -144,7 +148,11 @@ class OccupancyGrid:
         valid = (r >= scan.range_min) & (r <= scan.range_max) & np.isfinite(r)
         # Free length per beam: up to one cell short of the return, or no_return_free_m; the
         # samples (one per cell length) are generated for what each beam needs only.
-        free_len = np.where(valid, np.minimum(r - c.cell_m, c.free_range_m), c.no_return_free_m)
+        # A run of beams with no return looks out through the exit: its line clears farther.
+        no_return = np.where(_long_runs(~np.isfinite(r) | (r > scan.range_max),
+                                        math.ceil(c.no_return_run / c.beam_stride)),
+                             c.no_return_run_free_m, c.no_return_free_m)
+        free_len = np.where(valid, np.minimum(r - c.cell_m, c.free_range_m), no_return)
         n = np.maximum(0, np.ceil(free_len / c.cell_m)).astype(np.intp)
         beam = np.repeat(np.arange(r.size), n)
         first = np.repeat(np.cumsum(n) - n, n)
@@ -204,3 +212,15 @@ class OccupancyGrid:
         ax.imshow(img, origin="lower", interpolation="nearest", zorder=0,
                   extent=(x0 - h, x0 - h + cls.shape[1] * self.cell_m,
                           y0 - h, y0 - h + cls.shape[0] * self.cell_m))
+
+
+def _long_runs(mask: np.ndarray, length: int) -> np.ndarray:
+    """The elements of ``mask`` in runs of at least ``length`` consecutive True."""
+    out = np.zeros(mask.shape, dtype=bool)
+    if not mask.any():
+        return out
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
+    for start, stop in zip(edges[::2], edges[1::2]):
+        if stop - start >= length:
+            out[start:stop] = True
+    return out
