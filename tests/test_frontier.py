@@ -252,3 +252,14 @@ def test_a_frontier_beyond_every_wall_seen_comes_first():
     assert plan(g, (-1.0, 0.0), math.pi).target.xy[0] > 3.0
     off = dataclasses.replace(load_frontier_config(), outside_bonus_m=0.0)
     assert plan(g, (-1.0, 0.0), math.pi, config=off).target.xy[0] < -1.5
+
+
+def test_a_frontier_farther_from_the_start_is_preferred_by_the_outward_bias():
+    # The start is the grid's centre (0, 0); the robot at x = 0.5 faces across the corridor.
+    g = grid()
+    corridor_x(g, -1.5, 3.0, 0.0, 1.0)
+    cfg = load_frontier_config()
+    assert cfg.outward_bias == pytest.approx(0.5)
+    assert plan(g, (0.5, 0.0), math.pi / 2, config=cfg).target.xy[0] > 2.5   # 2.5 - 1.5 m
+    off = dataclasses.replace(cfg, outward_bias=0.0)
+    assert plan(g, (0.5, 0.0), math.pi / 2, config=off).target.xy[0] < -1.0  # 2.0 m

@@ -21,7 +21,11 @@ open spaces. The solver plans on the occupancy grid (:mod:`mazebt.world_model.oc
   fraction of the strip behind its end wall the laser has already seen (``keep_goal_m`` off
   for the one already aimed at, as for a frontier): a door is worth trying
   when the frontiers left are farther away than that, or when none is left, and one that would
-  only open onto known space comes last.
+  only open onto known space comes last;
+- every target gets ``outward_bias`` metres cheaper per metre it lies from the start (the exit
+  is on the maze's boundary); a frontier group reaching out of the box of the occupied cells
+  (space seen through the exit) gets ``outside_bonus_m`` off; once a door opened, targets not
+  beyond it cost ``near_side_cost_m`` more.
 
 :func:`plan` is a pure function of the grid, the robot's position and the door candidates.
 """
@@ -64,6 +68,7 @@ class FrontierConfig:
     near_side_cost_m: float
     outside_bonus_m: float
     outside_margin_m: float
+    outward_bias: float
     start_search_m: float
     path_step_m: float
     avoid_m: float
@@ -72,7 +77,7 @@ class FrontierConfig:
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
             "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
-            "outside_margin_m", "start_search_m", "path_step_m", "avoid_m")
+            "outside_margin_m", "outward_bias", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -215,6 +220,12 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     def near_side(cell: int) -> float:
         return 0.0 if far is None or far.flat[cell] else cfg.near_side_cost_m
 
+    half = grid.n * grid.cell_m / 2                 # the grid is centred at the start
+    home = (grid.origin[0] + half, grid.origin[1] + half)
+
+    def outward(xy) -> float:
+        return -cfg.outward_bias * math.dist(xy, home)
+
     near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
     frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
     if frontier.any():
@@ -238,7 +249,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             xy = (float(x), float(y))
             if any(math.dist(xy, q) < cfg.avoid_m for q in avoid):
                 continue
-            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg) + near_side(cell)
+            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg) + near_side(cell) \
+                + outward(xy)
             if lab in kept:
                 score -= cfg.keep_goal_m
             if lab in outside:
@@ -252,7 +264,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             continue
         score = float(dist[cell]) + cfg.door_cost_m + \
             cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m) + \
-            near_side(cell)
+            near_side(cell) + outward(door.xy)
         if previous is not None and previous.door is not None and \
                 previous.door.node == door.node:
             score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
