@@ -73,7 +73,7 @@ def test_a_door_candidate_is_driven_to_then_faced_then_success():
     w = World(_closed_corridor(), pose=(0.0, 0.0, 0.0), graph=g)
     leaf = Explore(door_ask_m=0.0)            # asking from farther is tested below
     assert tick(leaf) == Status.RUNNING and w.w.target.kind == "door"
-    w.w.pose = (1.6, 0.0, 0.9)                # arrived, not yet facing the end wall
+    w.w.pose = (1.6, 0.0, 0.5)                # arrived, not yet facing the end wall
     assert tick(leaf) == Status.RUNNING
     assert w.c.command.vx == 0.0 and w.c.command.omega < 0.0
     w.w.pose = (1.6, 0.0, 0.02)

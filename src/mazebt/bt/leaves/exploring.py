@@ -58,9 +58,7 @@ class Explore(Leaf):
               "(default: frontier.yaml)", minimum=0.0),
         Param("give_up_s", float, 6.0, "nothing left to explore for this long: FAILURE [s] (a "
               "door that just opened takes a few seconds to clear in the grid)", minimum=0.0),
-        Param("face_tolerance", float, 0.6, "heading error that counts as facing a door [rad]: "
-              "the request opens any door within 1.3 m and the wait sees one slide anywhere in "
-              "view (2 rad either side), so the stand point is not squared up to 0.08 rad",
+        Param("face_tolerance", float, 0.08, "heading error that counts as facing a door [rad]",
               minimum=0.0),
         Param("face_blocked", float, 0.7, "where the safety guard stops the turn, this heading "
               "error still counts as facing the door [rad]", minimum=0.0),
@@ -84,9 +82,7 @@ class Explore(Leaf):
               minimum=0.0),
         Param("unturned_s", float, 3.0, "after a turn on the spot is held for half a second, "
               "drive on this long without facing the way [s]", minimum=0.0),
-        Param("unturned_speed", float, 0.3, "speed while not facing the way [m/s] (the guard "
-              "checks the sweep as at any speed; 0.2 was a tenth of the exploring time)",
-              minimum=0.0),
+        Param("unturned_speed", float, 0.2, "speed while not facing the way [m/s]", minimum=0.0),
         Param("stuck_s", float, 4.0, "no progress for this long (the safety guard holding the "
               "base): give up that goal for a while and plan another [s]", minimum=0.0),
         Param("escape_s", float, 1.0, "when stuck, edge away from the nearest walls this long "
