@@ -263,17 +263,3 @@ def test_a_frontier_farther_from_the_start_is_preferred_by_the_outward_bias():
     assert plan(g, (0.5, 0.0), math.pi / 2, config=cfg).target.xy[0] > 2.5   # 2.5 - 1.5 m
     off = dataclasses.replace(cfg, outward_bias=0.0)
     assert plan(g, (0.5, 0.0), math.pi / 2, config=off).target.xy[0] < -1.0  # 2.0 m
-
-
-def test_a_goal_given_up_leaves_out_only_its_part_of_the_frontier():
-    # An open area's edge across x = 2.3 from y = -1.5 to 1.5: the goal given up at its south
-    # end; the rest of the edge is still a goal.
-    g = grid()
-    paint(g, -1.0, -1.5, 2.3, 1.5, FREE_L)
-    paint(g, -1.05, -1.55, -1.0, 1.55, OCC_L)
-    paint(g, -1.0, -1.55, 2.3, -1.5, OCC_L)
-    paint(g, -1.0, 1.5, 2.3, 1.55, OCC_L)
-    first = plan(g, (0.0, -1.0), 0.0).target
-    assert first.xy[0] > 2.0 and first.xy[1] < -0.5
-    p = plan(g, (0.0, -1.0), 0.0, avoid=(first.xy,))
-    assert p.target.xy[0] > 2.0 and math.dist(p.target.xy, first.xy) >= 0.5

@@ -228,15 +228,6 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
 
     near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
     frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
-    for q in avoid:
-        # Only the frontier cells near a goal given up are left out, not their whole group: the
-        # rest of it may be seen from elsewhere (gen_maze_73: a robot that could not turn at the
-        # foot of a 0.6 m column gave up the group round the corner, which was the way on).
-        box = lat.box(q, int(math.ceil(cfg.avoid_m / lat.h)))
-        if box is not None:
-            iy, ix, y0, y1, x0, x1 = box
-            yy, xx = np.mgrid[y0:y1, x0:x1]
-            frontier[y0:y1, x0:x1] &= np.hypot(yy - iy, xx - ix) * lat.h >= cfg.avoid_m
     if frontier.any():
         labels, n = ndimage.label(frontier, structure=np.ones((3, 3), dtype=bool))
         flat_labels = labels.ravel()
@@ -256,6 +247,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 continue
             x, y = lat.xy(cell)
             xy = (float(x), float(y))
+            if any(math.dist(xy, q) < cfg.avoid_m for q in avoid):
+                continue
             score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg) + near_side(cell) \
                 + outward(xy)
             if lab in kept:

@@ -31,4 +31,4 @@ outward_bias: 0.5         # targets get this much cheaper per metre they lie fro
                           # start (the graph explorer's outward_bias, docs/solving.md); 0: off
 start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
 path_step_m: 0.20         # path points are about this far apart [m]
-avoid_m: 0.5              # a goal the robot got stuck on keeps frontier cells this near out of the plan [m]
+avoid_m: 0.5              # a goal the robot got stuck on keeps frontiers this near out of the plan [m]
