@@ -218,3 +218,48 @@ def test_the_door_already_aimed_at_is_kept_against_a_slightly_cheaper_frontier()
     kept = plan(g, (0.0, 0.0), 0.0, (door,), config=cfg,
                 previous=Target("door", door.xy, 2.0, door=door))
     assert kept.target.kind == "door"
+
+
+def test_once_a_door_opened_what_lies_beyond_it_comes_first():
+    # A corridor open at both ends; a door opened across it at x = 1 (stand point 0.6 m, facing
+    # east). The robot, west of it and facing west, would take the nearer west end; the east
+    # end lies beyond the door.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 1.0)
+    door = DoorSite("n0", (0.6, 0.0), 0.0)
+    assert plan(g, (-0.5, 0.0), math.pi).target.xy[0] < -1.5
+    p = plan(g, (-0.5, 0.0), math.pi, opened=(door,))
+    assert p.target.xy[0] > 2.5
+    off = dataclasses.replace(load_frontier_config(), near_side_cost_m=0.0)
+    assert plan(g, (-0.5, 0.0), math.pi, config=off, opened=(door,)).target.xy[0] < -1.5
+
+
+def test_a_door_bypassed_round_its_side_gives_no_preference():
+    # The same in an open area 3 m wide: the cut across the door's line (at most 0.8 m to
+    # either side) does not separate the two sides, so the nearer west end is taken.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 3.0)
+    door = DoorSite("n0", (0.6, 0.0), 0.0)
+    assert plan(g, (-0.5, 0.0), math.pi, opened=(door,)).target.xy[0] < -1.5
+
+
+def test_a_frontier_beyond_every_wall_seen_comes_first():
+    # A corridor whose walls end at x = 3; beyond them free space the laser saw out through the
+    # exit (x 3..4.2). The robot near the west end faces it.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 1.0)
+    paint(g, 3.0, -0.5, 4.2, 0.5, FREE_L)
+    assert plan(g, (-1.0, 0.0), math.pi).target.xy[0] > 3.0
+    off = dataclasses.replace(load_frontier_config(), outside_bonus_m=0.0)
+    assert plan(g, (-1.0, 0.0), math.pi, config=off).target.xy[0] < -1.5
+
+
+def test_a_frontier_farther_from_the_start_is_preferred_by_the_outward_bias():
+    # The start is the grid's centre (0, 0); the robot at x = 0.5 faces across the corridor.
+    g = grid()
+    corridor_x(g, -1.5, 3.0, 0.0, 1.0)
+    cfg = load_frontier_config()
+    assert cfg.outward_bias == pytest.approx(0.5)
+    assert plan(g, (0.5, 0.0), math.pi / 2, config=cfg).target.xy[0] > 2.5   # 2.5 - 1.5 m
+    off = dataclasses.replace(cfg, outward_bias=0.0)
+    assert plan(g, (0.5, 0.0), math.pi / 2, config=off).target.xy[0] < -1.0  # 2.0 m

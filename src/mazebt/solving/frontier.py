@@ -21,7 +21,11 @@ open spaces. The solver plans on the occupancy grid (:mod:`mazebt.world_model.oc
   fraction of the strip behind its end wall the laser has already seen (``keep_goal_m`` off
   for the one already aimed at, as for a frontier): a door is worth trying
   when the frontiers left are farther away than that, or when none is left, and one that would
-  only open onto known space comes last.
+  only open onto known space comes last;
+- every target gets ``outward_bias`` metres cheaper per metre it lies from the start (the exit
+  is on the maze's boundary); a frontier group reaching out of the box of the occupied cells
+  (space seen through the exit) gets ``outside_bonus_m`` off; once a door opened, targets not
+  beyond it cost ``near_side_cost_m`` more.
 
 :func:`plan` is a pure function of the grid, the robot's position and the door candidates.
 """
@@ -61,6 +65,10 @@ class FrontierConfig:
     door_cost_m: float
     door_known_cost_m: float
     door_beyond_m: float
+    near_side_cost_m: float
+    outside_bonus_m: float
+    outside_margin_m: float
+    outward_bias: float
     start_search_m: float
     path_step_m: float
     avoid_m: float
@@ -68,7 +76,8 @@ class FrontierConfig:
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
-            "door_beyond_m", "start_search_m", "path_step_m", "avoid_m")
+            "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
+            "outside_margin_m", "outward_bias", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -180,7 +189,8 @@ class _Lattice:
 def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
          doors: tuple[DoorSite, ...] = (), config: FrontierConfig | None = None,
          previous: Target | None = None,
-         avoid: tuple[tuple[float, float], ...] = ()) -> Plan | None:
+         avoid: tuple[tuple[float, float], ...] = (),
+         opened: tuple[DoorSite, ...] = ()) -> Plan | None:
     """The cheapest frontier or door candidate and the path to it.
 
     Args:
@@ -191,6 +201,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         config: solver parameters (packaged defaults when None).
         previous: the target of the last plan (for hysteresis).
         avoid: goals the robot could not reach lately: targets within ``avoid_m`` are skipped.
+        opened: door candidates that opened: targets not on the far side of one (not reached
+            through it) cost ``near_side_cost_m`` more.
 
     Returns:
         The plan, or None when no frontier and no door candidate can be reached.
@@ -203,6 +215,17 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     rows, cols = lat.rows, lat.cols
 
     candidates: list[tuple[float, Target, int]] = []
+    far = _far_side(cls, trav, lat, opened) if opened and cfg.near_side_cost_m > 0 else None
+
+    def near_side(cell: int) -> float:
+        return 0.0 if far is None or far.flat[cell] else cfg.near_side_cost_m
+
+    half = grid.n * grid.cell_m / 2                 # the grid is centred at the start
+    home = (grid.origin[0] + half, grid.origin[1] + half)
+
+    def outward(xy) -> float:
+        return -cfg.outward_bias * math.dist(xy, home)
+
     near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
     frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
     if frontier.any():
@@ -216,6 +239,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         min_cells = max(1, int(math.ceil(cfg.min_frontier_cells / cfg.coarsen)))
         kept = _labels_near(labels, lat, previous.xy, cfg.keep_goal_radius_m) \
             if previous is not None and previous.kind == "frontier" else set()
+        outside = _labels_outside(labels, cls, int(round(cfg.outside_margin_m / lat.h))) \
+            if cfg.outside_bonus_m > 0 else set()
         for cell in order[first]:
             lab = flat_labels[cell]
             if sizes[lab] < min_cells:
@@ -224,9 +249,12 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             xy = (float(x), float(y))
             if any(math.dist(xy, q) < cfg.avoid_m for q in avoid):
                 continue
-            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg)
+            score = float(dist[cell]) + _turn_cost(start, heading, xy, cfg) + near_side(cell) \
+                + outward(xy)
             if lab in kept:
                 score -= cfg.keep_goal_m
+            if lab in outside:
+                score -= cfg.outside_bonus_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
     for door in doors:
         if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
@@ -235,7 +263,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         if cell is None:
             continue
         score = float(dist[cell]) + cfg.door_cost_m + \
-            cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m)
+            cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m) + \
+            near_side(cell) + outward(door.xy)
         if previous is not None and previous.door is not None and \
                 previous.door.node == door.node:
             score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
@@ -390,6 +419,20 @@ def _labels_near(labels: np.ndarray, lat: _Lattice, xy, radius_m: float) -> set[
     return set(int(v) for v in np.unique(found[found > 0]))
 
 
+def _labels_outside(labels: np.ndarray, cls: np.ndarray, margin: int) -> set[int]:
+    """The labels (non-zero) with a cell more than ``margin`` cells outside the bounding box of
+    the occupied cells: free space beyond every wall seen, which only beams that returned
+    nothing (through the exit) clear."""
+    occ = cls == OCCUPIED
+    rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
+    if rows.size == 0:
+        return set()
+    r0, r1, c0, c1 = rows[0] - margin, rows[-1] + margin, cols[0] - margin, cols[-1] + margin
+    found = np.concatenate([labels[:max(r0, 0)].ravel(), labels[r1 + 1:].ravel(),
+                            labels[:, :max(c0, 0)].ravel(), labels[:, c1 + 1:].ravel()])
+    return set(int(v) for v in np.unique(found[found > 0]))
+
+
 def _nearest_reached(dist: np.ndarray, lat: _Lattice, xy, radius: int) -> int | None:
     """The reachable cell nearest to map point ``xy`` within ``radius`` cells (flat), or None."""
     return _nearest_cell(np.isfinite(dist.reshape(lat.rows, lat.cols)), lat, xy, radius)
@@ -415,6 +458,52 @@ def _known_beyond(cls: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float
         return 0.0
     # Cells outside the window were never touched by a beam: unknown.
     return float(np.count_nonzero(cls[iy[inside], ix[inside]] != UNKNOWN)) / a.size
+
+
+def _far_side(cls: np.ndarray, trav: np.ndarray, lat: _Lattice,
+              opened: tuple[DoorSite, ...]) -> np.ndarray | None:
+    """The traversable cells on the far side of the doors that opened (rows x cols, bool): those
+    connected to the space behind a door's end wall without crossing the door's line. None when
+    no door's far side is known or it is also reached round the door (a loop bypasses it).
+
+    The door's line is cut across the gap it left: from the middle of the end wall (0.4 m past
+    the stand point) outward until a wall, 0.3 to 0.55 m past the stand point, at most 0.8 m to
+    either side; the cut cells are on neither side.
+    """
+    far = np.zeros(trav.shape, dtype=bool)
+    found = False
+    h = lat.h
+
+    def cell(door, a, b):
+        c, s = math.cos(door.facing_rad), math.sin(door.facing_rad)
+        iy, ix = lat.cell(door.xy[0] + c * a - s * b, door.xy[1] + s * a + c * b)
+        return (iy, ix) if 0 <= iy < lat.rows and 0 <= ix < lat.cols else None
+
+    for door in opened:
+        free = trav.copy()
+        for along in np.arange(0.30, 0.55 + 1e-9, 0.5 * h):
+            for sign in (1.0, -1.0):
+                for across in np.arange(0.0, 0.8 + 1e-9, 0.5 * h):
+                    rc = cell(door, along, sign * across)
+                    if rc is None or cls[rc] == OCCUPIED:
+                        break
+                    free[rc] = False
+        labels, _ = ndimage.label(free)
+
+        def first_label(alongs):
+            for a in alongs:
+                rc = cell(door, a, 0.0)
+                if rc is not None and labels[rc] > 0:
+                    return labels[rc]
+            return 0
+
+        beyond = first_label(np.arange(0.6, 1.2 + 1e-9, 0.5 * h))
+        before = first_label(np.arange(0.25, -0.5 - 1e-9, -0.5 * h))
+        if beyond == 0 or beyond == before:
+            continue
+        far |= labels == beyond
+        found = True
+    return far if found else None
 
 
 def _turn_cost(start, heading: float, xy, cfg: FrontierConfig) -> float:

@@ -28,9 +28,9 @@ from mazebt.vision.perception import JunctionKind
 from mazebt.world_model.junction_graph import Direction, OpeningState
 
 
-def door_sites(graph, exclude=frozenset()) -> tuple[DoorSite, ...]:
+def door_sites(graph, exclude=frozenset(), state=OpeningState.DOOR) -> tuple[DoorSite, ...]:
     """The graph's door candidates not tried yet (dead-end nodes with a DOOR opening), but the
-    nodes in ``exclude``."""
+    nodes in ``exclude``; with ``state=EXPLORED`` the candidates that opened (``door_tried``)."""
     if graph is None:
         return ()
     out = []
@@ -38,7 +38,7 @@ def door_sites(graph, exclude=frozenset()) -> tuple[DoorSite, ...]:
         if graph.kind(node) is not JunctionKind.DEAD_END or node in exclude:
             continue
         for d, rec in graph.openings(node).items():
-            if rec.state is OpeningState.DOOR:
+            if rec.state is state:
                 out.append(DoorSite(node, graph.position(node), d.angle))
     return tuple(out)
 
@@ -92,6 +92,9 @@ class Explore(Leaf):
               minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
+        Param("one_door", bool, True, "the maze has one door: once a candidate opened, the "
+              "others are tried only when nothing else is left (at be6784d 40 of 185 tries in "
+              "100 runs came after the door had opened)"),
     )
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
@@ -146,18 +149,31 @@ class Explore(Leaf):
             previous = self._plan.target if self._plan is not None and not stuck else None
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
             weak = self.get("weak_doors", frozenset()) or frozenset()
-            doors = door_sites(self.get("graph"), exclude=weak)
-            self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
-                              tuple(q for _, q in self._avoid))
+            # Doors that opened: what lies beyond them comes first.
+            opened = door_sites(self.get("graph"), state=OpeningState.EXPLORED)
+            doors = () if opened and self.p.one_door else \
+                door_sites(self.get("graph"), exclude=weak)
+            avoid = tuple(q for _, q in self._avoid)
+            self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous, avoid,
+                              opened)
+            if self._plan is None and avoid and opened and self.p.one_door:
+                # Held off the goals left beyond the door (one in the blind cone of a robot
+                # that cannot turn where it stands: gen_maze_48 and 73 stood there to the time
+                # limit): the other candidates move it meanwhile.
+                self._plan = plan(grid, pose[:2], pose[2],
+                                  door_sites(self.get("graph"), exclude=weak), self._config,
+                                  previous, avoid, opened)
             if self._plan is None and self._avoid:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
-                self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous)
-            if self._plan is None and weak:
+                self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
+                                  opened=opened)
+            if self._plan is None and (weak or (opened and self.p.one_door)):
                 # Nothing else left: the dead ends whose side walls were hardly seen (a door
-                # at the end of a long corridor seen only from its far end).
+                # at the end of a long corridor seen only from its far end), and, once a door
+                # opened, the other candidates.
                 self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
-                                  self._config, previous)
+                                  self._config, previous, opened=opened)
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
