@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from mazebt.runs import true_runs
 from mazebt.vision.config import WayOutConfig
 from mazebt.vision.perception import WayOut
 from mazebt.vision.points import Beams
@@ -31,10 +32,9 @@ def way_out(beams: Beams, cfg: WayOutConfig) -> WayOut | None:
     none = np.isinf(beams.ranges)
     if not none.any():
         return None
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], none.astype(np.int8), [0]))))
     best = None
     r = beams.ranges
-    for start, stop in zip(edges[::2], edges[1::2]):
+    for start, stop in zip(*true_runs(none)):
         if stop - start < cfg.min_beams or start == 0 or stop >= len(r):
             continue  # too short (dropouts), or running off the field of view: no framed mouth
         a0, a1 = beams.angles[start - 1], beams.angles[stop]

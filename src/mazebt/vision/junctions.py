@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mazebt.runs import true_runs
 from mazebt.vision.config import DoorConfig, JunctionConfig
 from mazebt.vision.minimap import FREE, OCCUPIED, Minimap
 from mazebt.vision.perception import Corner, Junction, JunctionKind, Opening
@@ -201,12 +202,9 @@ def side_runs(mm: Minimap, wall: float | None, side: Opening, cfg: JunctionConfi
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """(start, end) index pairs of the True runs of a 1-D mask."""
-    # Padded with False at both ends, the changes alternate: a run starts, then ends.
-    padded = np.zeros(len(mask) + 2, dtype=bool)
-    padded[1:-1] = mask
-    edges = (padded[1:] != padded[:-1]).nonzero()[0].tolist()
-    return list(zip(edges[0::2], [e - 1 for e in edges[1::2]]))
+    """(start, end) index pairs of the True runs of a 1-D mask (``end`` inclusive)."""
+    starts, stops = true_runs(mask)
+    return list(zip(starts.tolist(), (stops - 1).tolist()))
 
 
 def front_free(mm: Minimap, x_start: float, y_lo: float, y_hi: float,

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from mazebt.robot.messages import LaserScan
+from mazebt.runs import true_runs
 from mazebt.validate import flat_numbers
 
 DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "occupancy.yaml"))
@@ -217,10 +218,7 @@ class OccupancyGrid:
 def _long_runs(mask: np.ndarray, length: int) -> np.ndarray:
     """The elements of ``mask`` in runs of at least ``length`` consecutive True."""
     out = np.zeros(mask.shape, dtype=bool)
-    if not mask.any():
-        return out
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
-    for start, stop in zip(edges[::2], edges[1::2]):
+    for start, stop in zip(*true_runs(mask)):
         if stop - start >= length:
             out[start:stop] = True
     return out

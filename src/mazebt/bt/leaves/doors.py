@@ -15,6 +15,7 @@ from mazebt.bt.leaf import Leaf, Param
 from mazebt.bt.registry import register
 from mazebt.motion.corridor import front_distance
 from mazebt.robot.messages import STOP
+from mazebt.runs import true_runs
 from mazebt.vision.perception import JunctionKind, Opening
 from mazebt.world_model.frames import transform_points
 
@@ -90,9 +91,8 @@ class WaitDoorOpen(Leaf):
         grown = (r0 <= self.p.slid_near_m) & (self._ranges(scan) >= r0 + self.p.opened_by)
         if not grown.any():
             return 0
-        # Lengths of the runs of True: the gaps between the indices of the False beams.
-        edges = np.flatnonzero(np.diff(np.concatenate(([0], grown.astype(np.int8), [0]))))
-        return int(np.max(edges[1::2] - edges[::2]))
+        starts, stops = true_runs(grown)
+        return int(np.max(stops - starts))
 
     def _front(self) -> float | None:
         perception = self.get("perception")
