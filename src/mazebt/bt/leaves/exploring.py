@@ -149,31 +149,32 @@ class Explore(Leaf):
             previous = self._plan.target if self._plan is not None and not stuck else None
             self._avoid = [(t, q) for t, q in self._avoid if t > now]
             weak = self.get("weak_doors", frozenset()) or frozenset()
+            graph = self.get("graph")
             # Doors that opened: what lies beyond them comes first.
-            opened = door_sites(self.get("graph"), state=OpeningState.EXPLORED)
-            doors = () if opened and self.p.one_door else \
-                door_sites(self.get("graph"), exclude=weak)
+            opened = door_sites(graph, state=OpeningState.EXPLORED)
+
+            def replan(doors, avoid=()):
+                return plan(grid, pose[:2], pose[2], doors, self._config, previous, avoid,
+                            opened)
+
+            untried = door_sites(graph, exclude=weak)
+            doors = () if opened and self.p.one_door else untried
             avoid = tuple(q for _, q in self._avoid)
-            self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous, avoid,
-                              opened)
+            self._plan = replan(doors, avoid)
             if self._plan is None and avoid and opened and self.p.one_door:
                 # Held off the goals left beyond the door (one in the blind cone of a robot
                 # that cannot turn where it stands: gen_maze_48 and 73 stood there to the time
                 # limit): the other candidates move it meanwhile.
-                self._plan = plan(grid, pose[:2], pose[2],
-                                  door_sites(self.get("graph"), exclude=weak), self._config,
-                                  previous, avoid, opened)
+                self._plan = replan(untried, avoid)
             if self._plan is None and self._avoid:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
-                self._plan = plan(grid, pose[:2], pose[2], doors, self._config, previous,
-                                  opened=opened)
+                self._plan = replan(doors)
             if self._plan is None and (weak or (opened and self.p.one_door)):
                 # Nothing else left: the dead ends whose side walls were hardly seen (a door
                 # at the end of a long corridor seen only from its far end), and, once a door
                 # opened, the other candidates.
-                self._plan = plan(grid, pose[:2], pose[2], door_sites(self.get("graph")),
-                                  self._config, previous, opened=opened)
+                self._plan = replan(door_sites(graph))
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
