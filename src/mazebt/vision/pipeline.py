@@ -51,11 +51,9 @@ def perceive(scan: LaserScan, config: VisionConfig | None = None,
     first = _first_steps(scan, cfg, prior_e_z, prior_exact)
     if isinstance(first, Perception):
         return first
-    beams, e_z, flags, lines, min_range = first
-    return Perception.with_scene_deferred(
-        lambda: _scene(beams, e_z, cfg)[0], stamp=scan.stamp, misalignment_rad=e_z,
-        landmarks=lines, quality=flags, min_range_m=min_range, minimap_cell_m=cfg.minimap.cell_m,
-        way_out=way_out(beams, cfg.way_out), points=_points(beams))
+    beams, e_z = first[0], first[1]
+    return Perception.with_scene_deferred(lambda: _scene(beams, e_z, cfg)[0],
+                                          **_fields(scan, cfg, *first))
 
 
 class Vision:
@@ -82,7 +80,7 @@ class Vision:
         cc = self.config.compass
         full = self._count % cc.track_full_every == 0
         self._count += 1
-        prior, exact = (None, False) if full else (self._prior, False)
+        prior, exact = None if full else self._prior, False
         heading = odometry.a if odometry is not None else None
         if prior is not None and cc.track_odometry and heading is not None and \
                 self._heading is not None:
@@ -102,12 +100,16 @@ def perceive_detailed(scan: LaserScan, config: VisionConfig | None = None,
     first = _first_steps(scan, cfg, prior_e_z, False)
     if isinstance(first, Perception):
         return first, None, None
-    beams, e_z, flags, lines, min_range = first
-    scene, mm, an = _scene(beams, e_z, cfg)
-    p = Perception(scan.stamp, e_z, landmarks=lines, quality=flags, min_range_m=min_range,
-                   minimap_cell_m=mm.cell, way_out=way_out(beams, cfg.way_out),
-                   points=_points(beams), **scene)
-    return p, mm, an
+    scene, mm, an = _scene(first[0], first[1], cfg)
+    return Perception(**_fields(scan, cfg, *first), **scene), mm, an
+
+
+def _fields(scan: LaserScan, cfg: VisionConfig, beams: Beams, e_z: float | None,
+            flags: frozenset[Quality], lines: tuple, min_range: float) -> dict:
+    """The record's fields but its scene, from :func:`_first_steps`."""
+    return {"stamp": scan.stamp, "misalignment_rad": e_z, "landmarks": lines, "quality": flags,
+            "min_range_m": min_range, "minimap_cell_m": cfg.minimap.cell_m,
+            "way_out": way_out(beams, cfg.way_out), "points": _points(beams)}
 
 
 def _first_steps(scan: LaserScan, cfg: VisionConfig, prior_e_z: float | None, exact: bool
