@@ -155,23 +155,31 @@ class OccupancyGrid:
                              c.no_return_run_free_m, c.no_return_free_m)
         free_len = np.where(valid, np.minimum(r - c.cell_m, c.free_range_m), no_return)
         n = np.maximum(0, np.ceil(free_len / c.cell_m)).astype(np.intp)
-        beam = np.repeat(np.arange(r.size), n)
-        first = np.repeat(np.cumsum(n) - n, n)
-        k = np.arange(beam.size) - first               # sample index along its beam
+        k = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)   # index along its beam
         # In cell units: cell = floor(p0 + k * u), one cell length per sample.
         gx, gy = (x - self.origin[0]) / self.cell_m, (y - self.origin[1]) / self.cell_m
-        self._add(gx + ux[beam] * k, gy + uy[beam] * k, c.l_free)
+        if k.size:
+            # A beam's samples are monotone in k, so their extent is that of its end samples
+            # (the same arithmetic): some 500 values to reduce instead of every sample.
+            m = n > 0
+            ex, ey = gx + ux[m] * (n[m] - 1), gy + uy[m] * (n[m] - 1)
+            box = (min(gx, float(ex.min())), max(gx, float(ex.max())),
+                   min(gy, float(ey.min())), max(gy, float(ey.max())))
+            self._add(gx + np.repeat(ux, n) * k, gy + np.repeat(uy, n) * k, c.l_free, box)
         rv = r[valid] / self.cell_m
         self._add(gx + ux[valid] * rv, gy + uy[valid] * rv, c.l_hit)
         self.scans += 1
 
-    def _add(self, fx: np.ndarray, fy: np.ndarray, delta: float) -> None:
-        """Add ``delta`` once to each cell holding a point given in cell units."""
+    def _add(self, fx: np.ndarray, fy: np.ndarray, delta: float,
+             box: tuple[float, float, float, float] | None = None) -> None:
+        """Add ``delta`` once to each cell holding a point given in cell units (``box``: the
+        points' ``(x_min, x_max, y_min, y_max)`` when the caller knows it)."""
         if fx.size == 0:
             return
         ix = fx.astype(np.intp)          # truncation = floor inside the grid (coordinates > 0)
         iy = fy.astype(np.intp)
-        lo_x, hi_x, lo_y, hi_y = fx.min(), fx.max(), fy.min(), fy.max()
+        lo_x, hi_x, lo_y, hi_y = box if box is not None else (fx.min(), fx.max(), fy.min(),
+                                                               fy.max())
         if lo_x < 0 or lo_y < 0 or hi_x >= self.n or hi_y >= self.n:
             ok = (fx >= 0) & (fx < self.n) & (fy >= 0) & (fy < self.n)
             ix, iy = ix[ok], iy[ok]

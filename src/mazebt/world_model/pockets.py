@@ -83,23 +83,38 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     occ = classes == OCCUPIED
     free = classes == FREE
     out: list[Pocket] = []
-    # (array view, facing, map from view (row, col) to window (row, col))
+    rows, cols = occ.shape
+    # (facing, array views, running counts of the views' rows, map from view (row, col) to
+    # window (row, col)). The running counts of a view's rows are those of the window's rows
+    # (EAST) or columns (NORTH), reversed for WEST and SOUTH: a row read backwards counts
+    # ``C[-1] - C[::-1]``; each is computed once and only when a facing needs it.
+    counts: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def along(axis: int, flip: bool) -> tuple[np.ndarray, np.ndarray]:
+        if axis not in counts:
+            counts[axis] = (_running(free, axis), _running(occ, axis))
+        fc, oc = counts[axis]
+        return (fc[:, -1:] - fc[:, ::-1], oc[:, -1:] - oc[:, ::-1]) if flip else (fc, oc)
+
     views = (
-        (occ, free, EAST, lambda r, c: (r, c)),
-        (occ[:, ::-1], free[:, ::-1], WEST, lambda r, c: (r, occ.shape[1] - 1 - c)),
-        (occ.T, free.T, NORTH, lambda r, c: (c, r)),
-        (occ.T[:, ::-1], free.T[:, ::-1], SOUTH, lambda r, c: (occ.shape[0] - 1 - c, r)),
+        (EAST, lambda: (occ, free, *along(1, False)), lambda r, c: (r, c)),
+        (WEST, lambda: (occ[:, ::-1], free[:, ::-1], *along(1, True)),
+         lambda r, c: (r, cols - 1 - c)),
+        (NORTH, lambda: (occ.T, free.T, *along(0, False)), lambda r, c: (c, r)),
+        (SOUTH, lambda: (occ.T[:, ::-1], free.T[:, ::-1], *along(0, True)),
+         lambda r, c: (rows - 1 - c, r)),
     )
     k = max(2, int(math.ceil(side_wall_min_m / cell_m)))
     lo = (end_wall_min_m - tolerance_m) / cell_m
     hi = (end_wall_max_m + tolerance_m) / cell_m
     stand = int(round(stand_m / cell_m))
     bridge = int(round(bridge_m / cell_m))
-    for o, f, facing, back in views:
+    for facing, view, back in views:
         if facing not in facings:
             continue
+        o, f, fi, ocum = view()
         for r, c, r0, r1, strong in _runs(o, f, k, lo, hi, side_fraction, side_occupied, bridge,
-                                          weak=weak):
+                                          weak=weak, fi=fi, ocum=ocum):
             sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
             x = origin[0] + (sc + 0.5) * cell_m
             y = origin[1] + (sr + 0.5) * cell_m
@@ -107,48 +122,62 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     return out
 
 
+def _running(mask: np.ndarray, axis: int) -> np.ndarray:
+    """Running counts of ``mask`` along its rows (axis 1) or columns (axis 0), one row of the
+    result per row (column) with a leading 0: ``C[:, j]`` counts the first j cells."""
+    m = mask if axis == 1 else mask.T
+    out = np.zeros((m.shape[0], m.shape[1] + 1), dtype=np.int32)
+    np.cumsum(m, axis=1, dtype=np.int32, out=out[:, 1:])
+    return out
+
+
 def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fraction: float,
-          side_occupied: float, bridge: int = 0, interior_free: float = 0.7, weak: bool = False):
+          side_occupied: float, bridge: int = 0, interior_free: float = 0.7, weak: bool = False,
+          fi: np.ndarray | None = None, ocum: np.ndarray | None = None):
     """East-facing pockets in one view: (row, col, first row, last row, strong) of each end
-    wall; with ``weak`` also those whose side walls fail only the ``side_occupied`` share."""
+    wall; with ``weak`` also those whose side walls fail only the ``side_occupied`` share.
+    ``fi`` and ``ocum``: the running counts of ``f`` and ``o`` along the rows (see
+    :func:`_running`), when the caller has them."""
     rows, cols = o.shape
     if cols < k + 3 or rows < 3:
         return
-    fi = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(f, axis=1, dtype=np.int32)],
-                        axis=1)
+    if fi is None:
+        fi = _running(f, 1)
+    if ocum is None:
+        ocum = _running(o, 1)
     # Side walls: cells not seen free (a side wall seen only at a grazing angle is often
     # unknown in places; a free row beside the run is an opening, not a wall).
     # (every cell is free or not: the running count of the others is the column less fi)
     oi = np.arange(cols + 1, dtype=np.int32) - fi
-    c = np.arange(k + 2, cols)
-    # The interior F[r, c-k-1 .. c-2]: no occupied cell and at least interior_free of it seen
-    # free (a few unknown cells between beams must not break the end wall's run).
-    ocum = np.concatenate([np.zeros((rows, 1), dtype=np.int32), np.cumsum(o, axis=1, dtype=np.int32)],
-                          axis=1)
-    free_n = fi[:, c - 1] - fi[:, c - k - 1]
-    occ_n = ocum[:, c - 1] - ocum[:, c - k - 1]
+    # Columns c = k+2 .. cols-1. The interior F[r, c-k-1 .. c-2]: no occupied cell and at
+    # least interior_free of it seen free (a few unknown cells between beams must not break the
+    # end wall's run). (Column slices c - 1 and c - k - 1 of the running counts.)
+    free_n = fi[:, k + 1:cols - 1] - fi[:, 1:cols - k - 1]
+    occ_n = ocum[:, k + 1:cols - 1] - ocum[:, 1:cols - k - 1]
+    interior = (occ_n == 0) & (free_n >= interior_free * k)
     face = np.zeros_like(o)
-    face[:, c] = o[:, c] & (occ_n == 0) & (free_n >= interior_free * k)
+    face[:, k + 2:] = o[:, k + 2:] & interior
 
-    def share(cum: np.ndarray, r: np.ndarray, col: np.ndarray) -> np.ndarray:
-        """Share of the cells col-k .. col-1 of row r that ``cum`` counts (float32; 0 outside
-        the window and left of the columns searched), at the given cells only."""
+    def share(cums: tuple[np.ndarray, ...], r: np.ndarray, col: np.ndarray) -> list[np.ndarray]:
+        """Per running count in ``cums``, the share of the cells col-k .. col-1 of row r it
+        counts (float32; 0 outside the window and left of the columns searched), at the given
+        cells only."""
         ok = (r >= 0) & (r < rows) & (col >= k + 2)
         rr, cc = np.where(ok, r, 0), np.where(ok, col, k)
-        return np.where(ok, ((cum[rr, cc] - cum[rr, cc - k]) / k).astype(np.float32),
-                        np.float32(0.0))
+        return [np.where(ok, ((cum[rr, cc] - cum[rr, cc - k]) / k).astype(np.float32),
+                         np.float32(0.0)) for cum in cums]
 
     # A one-row gap in a face run is noise unless that row is a side wall (a thin wall between
     # two pockets must keep them apart). Side wall: the share of cells not seen free.
     gr, gc = np.nonzero(~face[1:-1] & face[:-2] & face[2:])
     gr += 1
-    gap = share(oi, gr, gc) < side_fraction
+    gap = share((oi,), gr, gc)[0] < side_fraction
     face[gr[gap], gc[gap]] = True
     # Up to ``bridge`` end-wall cells still unknown (hit once, seen from afar) with the interior
     # free in front of them extend a run of face cells, between two runs or up to a side wall
     # (which the side-wall test below then requires).
     unseen = np.zeros_like(o)
-    unseen[:, c] = ~o[:, c] & ~f[:, c] & (occ_n == 0) & (free_n >= interior_free * k)
+    unseen[:, k + 2:] = ~(o[:, k + 2:] | f[:, k + 2:]) & interior
     grown = face.copy()
     for g in range(1, min(bridge, rows - 1) + 1):
         stretch = unseen[:rows - g + 1].copy()             # unseen at r .. r + g - 1
@@ -171,12 +200,16 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     n = er - sr + 1
     ok = (n >= lo) & (n <= hi)
     sc, sr, er = sc[ok], sr[ok], er[ok]
-    # The two rows on either side of each run: side walls (not free), and seen occupied.
-    below = np.maximum(share(oi, sr - 2, sc), share(oi, sr - 1, sc))
-    above = np.maximum(share(oi, er + 1, sc), share(oi, er + 2, sc))
+    # The two rows on either side of each run: side walls (not free), and seen occupied (the
+    # four rows of every run in one batch).
+    m = len(sr)
+    side_not_free, side_occ = share((oi, ocum), np.concatenate((sr - 2, sr - 1, er + 1, er + 2)),
+                                    np.tile(sc, 4))
+    below = np.maximum(side_not_free[:m], side_not_free[m:2 * m])
+    above = np.maximum(side_not_free[2 * m:3 * m], side_not_free[3 * m:])
     walled = (below >= side_fraction) & (above >= side_fraction)
-    seen_below = np.maximum(share(ocum, sr - 2, sc), share(ocum, sr - 1, sc))
-    seen_above = np.maximum(share(ocum, er + 1, sc), share(ocum, er + 2, sc))
+    seen_below = np.maximum(side_occ[:m], side_occ[m:2 * m])
+    seen_above = np.maximum(side_occ[2 * m:3 * m], side_occ[3 * m:])
     strong = walled & (seen_below >= side_occupied) & (seen_above >= side_occupied)
     keep = walled if weak else strong
     for r0, r1, col, st in zip(sr[keep], er[keep], sc[keep], strong[keep]):
