@@ -107,8 +107,7 @@ def fit_groups(x: np.ndarray, y: np.ndarray, starts: np.ndarray,
     j_res = np.maximum(sxx * c * c + 2 * sxy * s * c + syy * s * s, 0.0)
     spread = np.maximum(sxx * s * s - 2 * sxy * s * c + syy * c * c, 1e-12)
     rms = np.sqrt(j_res / np.maximum(n - 2, 1))
-    owner = np.repeat(np.arange(len(starts)), sizes)
-    t = y * c[owner] - x * s[owner]
+    t = y * np.repeat(c, sizes) - x * np.repeat(s, sizes)
     return {"alpha": a, "p": p, "n": n, "rms": rms, "sigma_alpha": rms / np.sqrt(spread),
             "sigma_p": rms / np.sqrt(n), "t_min": np.minimum.reduceat(t, starts),
             "t_max": np.maximum.reduceat(t, starts)}
@@ -142,8 +141,9 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     nb = int(bins.max()) + 3
     bins += (np.arange(n_a) * nb + 1)[:, None]
     hist = np.bincount(bins.ravel(), minlength=n_a * nb)
-    pk = np.flatnonzero((hist[1:-1] >= hist[:-2]) & (hist[1:-1] > hist[2:])
-                        & (hist[1:-1] >= min_points)) + 1
+    # Peaks: bins with min_points votes (few) that are local maxima.
+    pk = np.flatnonzero(hist[1:-1] >= min_points) + 1
+    pk = pk[(hist[pk] >= hist[pk - 1]) & (hist[pk] > hist[pk + 1])]
     if len(pk) == 0:
         return _empty()
     ak = pk // nb                                                     # each peak's angle
@@ -164,9 +164,9 @@ def lines_at_angles(x: np.ndarray, y: np.ndarray, angles: np.ndarray, p_step: fl
     if len(sel) == 0:
         return _empty()
     pt = sel % n_pts
-    row = sel // n_pts
-    t_sel = (-sn)[row] * x[pt]
-    t_sel += cs[row] * y[pt]                                          # t_i = y c - x s
+    T = np.multiply.outer(-sn, x)
+    T += np.multiply.outer(cs, y)                                     # t_i = y c - x s, (A, N)
+    t_sel = T.ravel()[sel]
     # One sort key per point: line label first, position along the line second (|t| < 100 m).
     lab = idx[inl]
     key = lab * 200.0 + t_sel
