@@ -145,7 +145,15 @@ class PointMemory:
         if len(x) > 1:
             cx = np.floor(x * (1.0 / self.thin_m)).astype(np.int64)
             cy = np.floor(y * (1.0 / self.thin_m)).astype(np.int64)
-            _, first = np.unique((cx << 32) ^ (cy & 0xFFFFFFFF), return_index=True)
+            # The first point of each square, in the order of the squares' keys (what
+            # np.unique(..., return_index=True) gives, without its wrapper's overhead).
+            key = (cx << 32) ^ (cy & 0xFFFFFFFF)
+            order = np.argsort(key, kind="stable")
+            sk = key[order]
+            head = np.empty(len(sk), dtype=bool)
+            head[0] = True
+            np.not_equal(sk[1:], sk[:-1], out=head[1:])
+            first = order[head]
             x, y, t = x[first], y[first], t[first]
         self._x, self._y, self._t = x, y, t
 
@@ -471,9 +479,21 @@ class SeenSpace:
         gx, gy = self._body(footprint)
         c, s_ = math.cos(a), math.sin(a)
         self._cover(np.concatenate((px[keep], x + c * gx - s_ * gy)),
-                    np.concatenate((py[keep], y + s_ * gx + c * gy)))
+                    np.concatenate((py[keep], y + s_ * gx + c * gy)), (x, y),
+                    self.radius + math.hypot(footprint.length, footprint.width) / 2)
 
-    def _cover(self, x: np.ndarray, y: np.ndarray) -> None:
+    def _cover(self, x: np.ndarray, y: np.ndarray, centre: tuple[float, float] | None = None,
+               reach: float = math.inf) -> None:
+        """Cover the cells of the points; with ``centre`` and ``reach`` (all points lie within
+        ``reach`` of ``centre``) the bounds test is skipped when that square is well inside."""
+        if centre is not None:
+            lim = self.n * self.cell
+            ux, uy = centre[0] - self._origin[0], centre[1] - self._origin[1]
+            if min(ux, uy) > reach + self.cell and max(ux, uy) < lim - reach - self.cell:
+                ix = np.floor((x - self._origin[0]) / self.cell).astype(np.intp)
+                iy = np.floor((y - self._origin[1]) / self.cell).astype(np.intp)
+                self._seen.ravel()[iy * self.n + ix] = True
+                return
         ix, iy, ok = self._index(x, y)
         self._seen.ravel()[iy[ok] * self.n + ix[ok]] = True
 
