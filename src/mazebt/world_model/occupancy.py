@@ -155,7 +155,8 @@ class OccupancyGrid:
                              c.no_return_run_free_m, c.no_return_free_m)
         free_len = np.where(valid, np.minimum(r - c.cell_m, c.free_range_m), no_return)
         n = np.maximum(0, np.ceil(free_len / c.cell_m)).astype(np.intp)
-        k = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)   # index along its beam
+        # Sample index along its beam, as floats (exact: small integers) for the products below.
+        k = np.arange(float(n.sum())) - np.repeat((np.cumsum(n) - n).astype(float), n)
         # In cell units: cell = floor(p0 + k * u), one cell length per sample.
         gx, gy = (x - self.origin[0]) / self.cell_m, (y - self.origin[1]) / self.cell_m
         if k.size:

@@ -88,31 +88,39 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     # window (row, col)). The running counts of a view's rows are those of the window's rows
     # (EAST) or columns (NORTH), reversed for WEST and SOUTH: a row read backwards counts
     # ``C[-1] - C[::-1]``; each is computed once and only when a facing needs it.
-    counts: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    # Every view is made contiguous once (the many passes below over a transposed or reversed
+    # view iterated strided, most of their cost). The running counts of a reversed row are those
+    # of the row read forwards: ``C[-1] - C[::-1]``.
+    masks: dict[bool, tuple[np.ndarray, np.ndarray]] = {}
+    counts: dict[bool, tuple[np.ndarray, np.ndarray]] = {}
 
-    def along(axis: int, flip: bool) -> tuple[np.ndarray, np.ndarray]:
-        if axis not in counts:
-            counts[axis] = (_running(free, axis), _running(occ, axis))
-        fc, oc = counts[axis]
-        return (fc[:, -1:] - fc[:, ::-1], oc[:, -1:] - oc[:, ::-1]) if flip else (fc, oc)
+    def view(transposed: bool, flip: bool):
+        if transposed not in masks:
+            o, f = (occ.T, free.T) if transposed else (occ, free)
+            masks[transposed] = (np.ascontiguousarray(o), np.ascontiguousarray(f))
+            counts[transposed] = (_running(masks[transposed][1]),
+                                  _running(masks[transposed][0]))
+        (o, f), (fc, oc) = masks[transposed], counts[transposed]
+        if flip:
+            return (np.ascontiguousarray(o[:, ::-1]), np.ascontiguousarray(f[:, ::-1]),
+                    fc[:, -1:] - fc[:, ::-1], oc[:, -1:] - oc[:, ::-1])
+        return o, f, fc, oc
 
     views = (
-        (EAST, lambda: (occ, free, *along(1, False)), lambda r, c: (r, c)),
-        (WEST, lambda: (occ[:, ::-1], free[:, ::-1], *along(1, True)),
-         lambda r, c: (r, cols - 1 - c)),
-        (NORTH, lambda: (occ.T, free.T, *along(0, False)), lambda r, c: (c, r)),
-        (SOUTH, lambda: (occ.T[:, ::-1], free.T[:, ::-1], *along(0, True)),
-         lambda r, c: (rows - 1 - c, r)),
+        (EAST, (False, False), lambda r, c: (r, c)),
+        (WEST, (False, True), lambda r, c: (r, cols - 1 - c)),
+        (NORTH, (True, False), lambda r, c: (c, r)),
+        (SOUTH, (True, True), lambda r, c: (rows - 1 - c, r)),
     )
     k = max(2, int(math.ceil(side_wall_min_m / cell_m)))
     lo = (end_wall_min_m - tolerance_m) / cell_m
     hi = (end_wall_max_m + tolerance_m) / cell_m
     stand = int(round(stand_m / cell_m))
     bridge = int(round(bridge_m / cell_m))
-    for facing, view, back in views:
+    for facing, how, back in views:
         if facing not in facings:
             continue
-        o, f, fi, ocum = view()
+        o, f, fi, ocum = view(*how)
         for r, c, r0, r1, strong in _runs(o, f, k, lo, hi, side_fraction, side_occupied, bridge,
                                           weak=weak, fi=fi, ocum=ocum):
             sr, sc = back(int(round((r0 + r1) / 2)), c - stand)
@@ -122,12 +130,11 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     return out
 
 
-def _running(mask: np.ndarray, axis: int) -> np.ndarray:
-    """Running counts of ``mask`` along its rows (axis 1) or columns (axis 0), one row of the
-    result per row (column) with a leading 0: ``C[:, j]`` counts the first j cells."""
-    m = mask if axis == 1 else mask.T
-    out = np.zeros((m.shape[0], m.shape[1] + 1), dtype=np.int32)
-    np.cumsum(m, axis=1, dtype=np.int32, out=out[:, 1:])
+def _running(mask: np.ndarray) -> np.ndarray:
+    """Running counts of ``mask`` along its rows with a leading 0: ``C[:, j]`` counts the
+    first j cells of each row."""
+    out = np.zeros((mask.shape[0], mask.shape[1] + 1), dtype=np.int32)
+    np.cumsum(mask, axis=1, dtype=np.int32, out=out[:, 1:])
     return out
 
 
@@ -142,9 +149,9 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
     if cols < k + 3 or rows < 3:
         return
     if fi is None:
-        fi = _running(f, 1)
+        fi = _running(f)
     if ocum is None:
-        ocum = _running(o, 1)
+        ocum = _running(o)
     # Side walls: cells not seen free (a side wall seen only at a grazing angle is often
     # unknown in places; a free row beside the run is an opening, not a wall).
     # (every cell is free or not: the running count of the others is the column less fi)
@@ -192,10 +199,11 @@ def _runs(o: np.ndarray, f: np.ndarray, k: int, lo: float, hi: float, side_fract
             grown[j:rows - g + 1 + j] |= ext
     face = grown
     # Runs down each column, all columns at once: +1 where a run starts, -1 after it ends.
-    edges = np.diff(np.vstack([np.zeros((1, cols), np.int8), face.astype(np.int8),
-                               np.zeros((1, cols), np.int8)]), axis=0)
-    sc, sr = np.nonzero(edges.T == 1)      # column-major: starts and ends pair up in order
-    _, er = np.nonzero(edges.T == -1)
+    # (Built transposed, one row per column, so that nonzero walks it contiguously.)
+    edges = np.diff(np.hstack([np.zeros((cols, 1), np.int8), face.T.astype(np.int8),
+                               np.zeros((cols, 1), np.int8)]), axis=1)
+    sc, sr = np.nonzero(edges == 1)        # column-major: starts and ends pair up in order
+    _, er = np.nonzero(edges == -1)
     er = er - 1
     n = er - sr + 1
     ok = (n >= lo) & (n <= hi)
