@@ -84,13 +84,11 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
     free = classes == FREE
     out: list[Pocket] = []
     rows, cols = occ.shape
-    # (facing, array views, running counts of the views' rows, map from view (row, col) to
-    # window (row, col)). The running counts of a view's rows are those of the window's rows
-    # (EAST) or columns (NORTH), reversed for WEST and SOUTH: a row read backwards counts
-    # ``C[-1] - C[::-1]``; each is computed once and only when a facing needs it.
-    # Every view is made contiguous once (the many passes below over a transposed or reversed
-    # view iterated strided, most of their cost). The running counts of a reversed row are those
-    # of the row read forwards: ``C[-1] - C[::-1]``.
+    # Each facing searches the window as an east-facing view: as it is (EAST), reversed (WEST),
+    # transposed (NORTH) or both (SOUTH). A view is made contiguous once (the many passes below
+    # over a transposed or reversed view iterated strided, most of their cost), and the running
+    # counts along its rows are computed once per orientation: a row read backwards counts
+    # ``C[-1] - C[::-1]`` of the same row read forwards.
     masks: dict[bool, tuple[np.ndarray, np.ndarray]] = {}
     counts: dict[bool, tuple[np.ndarray, np.ndarray]] = {}
 
@@ -106,6 +104,7 @@ def find_pockets(classes: np.ndarray, origin: tuple[float, float], cell_m: float
                     fc[:, -1:] - fc[:, ::-1], oc[:, -1:] - oc[:, ::-1])
         return o, f, fc, oc
 
+    # (facing, (transposed, reversed), map from view (row, col) to window (row, col))
     views = (
         (EAST, (False, False), lambda r, c: (r, c)),
         (WEST, (False, True), lambda r, c: (r, cols - 1 - c)),
