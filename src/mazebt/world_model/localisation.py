@@ -339,8 +339,8 @@ class Localiser:
     # ---- reading -----------------------------------------------------------------------------
     @property
     def pose(self) -> tuple[float, float, float]:
-        x = self._ekf.x.reshape(3)
-        return float(x[0]), float(x[1]), float(x[2])
+        x, y, a = self._ekf.x.ravel().tolist()
+        return x, y, a
 
     @property
     def covariance(self) -> np.ndarray:
@@ -481,9 +481,9 @@ class Localiser:
         :func:`~mazebt.world_model.wall_map.observation_row`)."""
         x = self._ekf.x
         p = self._ekf.P
-        pose = (float(x[0, 0]), float(x[1, 0]), float(x[2, 0]))
-        pc = (float(p[0, 0]), float(p[0, 1]), float(p[0, 2]), float(p[1, 1]), float(p[1, 2]),
-              float(p[2, 2]))
+        pose = tuple(x.ravel().tolist())
+        pxx, pxy, pxt, _, pyy, pyt, _, _, ptt = p.ravel().tolist()
+        pc = (pxx, pxy, pxt, pyy, pyt, ptt)
         return [observation_row(*r[:6], pose, pc, *r[6:]) for r in rows]
 
     def _correct(self, rows: list[tuple[float, ...]], walls: list[int]) -> list[bool]:
@@ -533,9 +533,8 @@ class Localiser:
         """
         ekf = self._ekf
         xv, p = ekf.x, ekf.P
-        x, y, th = float(xv[0, 0]), float(xv[1, 0]), float(xv[2, 0])
-        pxx, pxy, pxt = float(p[0, 0]), float(p[0, 1]), float(p[0, 2])
-        pyy, pyt, ptt = float(p[1, 1]), float(p[1, 2]), float(p[2, 2])
+        x, y, th = xv.ravel().tolist()
+        pxx, pxy, pxt, _, pyy, pyt, _, _, ptt = p.ravel().tolist()
         gate = self.config.measurement.update_gate_chi2
         two_pi = motion_model.TWO_PI
         ok: list[bool] = []

@@ -54,13 +54,13 @@ def f(x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
     Returns:
         The next state, in the shape of ``x``.
     """
-    xv = np.asarray(x, dtype=float).reshape(3)
-    vx, vy, om = np.asarray(u, dtype=float).reshape(3)
-    c, s = math.cos(xv[2]), math.sin(xv[2])
+    x0, x1, x2 = np.asarray(x, dtype=float).reshape(3).tolist()   # floats: scalar math
+    vx, vy, om = np.asarray(u, dtype=float).reshape(3).tolist()
+    c, s = math.cos(x2), math.sin(x2)
     out = np.array([
-        xv[0] + dt * (vx * c - vy * s),
-        xv[1] + dt * (vx * s + vy * c),   # + vy cos(alpha): the seed's "-" was a slip
-        wrap_angle(xv[2] + dt * om),
+        x0 + dt * (vx * c - vy * s),
+        x1 + dt * (vx * s + vy * c),   # + vy cos(alpha): the seed's "-" was a slip
+        wrap_angle(x2 + dt * om),
     ])
     return out.reshape(np.shape(x))
 
@@ -83,7 +83,7 @@ def jacobian_x(x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         The 3 x 3 Jacobian.
     """
     a = float(np.asarray(x, dtype=float).reshape(3)[2])
-    vx, vy, _ = np.asarray(u, dtype=float).reshape(3)
+    vx, vy, _ = np.asarray(u, dtype=float).reshape(3).tolist()
     c, s = math.cos(a), math.sin(a)
     return np.array([
         [1.0, 0.0, -dt * (vx * s + vy * c)],
