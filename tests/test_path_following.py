@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mazebt.motion.config import load_motion_config
-from mazebt.motion.path import follow_path
+from mazebt.motion.path import follow_path, narrow_lean
 
 P = load_motion_config().path
 LIM = dict(v_max=0.5, omega_max=1.2, k_heading=2.0)
@@ -79,6 +79,43 @@ def test_where_the_path_is_narrow_the_base_faces_across_it():
     assert across.vy < -0.3 and abs(across.vx) < 1e-9    # sideways, along the path
 
 
+HALF = (0.1, 0.2)   # the default body's half length and half width [m]
+
+
+def test_where_narrow_the_base_leans_toward_the_way_on_as_far_as_the_body_fits():
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
+    clear = np.array([0.25, 0.25, 0.25])            # a 0.5 m corridor
+    lean = narrow_lean(0.25, HALF, P)
+    assert lean == pytest.approx(P.narrow_lead)      # room to lean the whole way
+    # Facing across, leaning toward the way on (+x): the carrot sits lean short of 90 degrees,
+    # nothing to turn and the full speed (square across it sat at the slow edge of the view).
+    a = -(math.pi / 2 - lean)
+    cmd, _ = follow_path((0.0, 0.0, a), path, P, **LIM, clearance=clear, half_size=HALF)
+    assert cmd.omega == pytest.approx(0.0, abs=1e-9)
+    assert math.hypot(cmd.vx, cmd.vy) == pytest.approx(P.speed, abs=1e-6) and cmd.vx > 0
+    # Square across, as before the lean, the base turns toward the leaning facing ...
+    sq, _ = follow_path((0.0, 0.0, -math.pi / 2), path, P, **LIM, clearance=clear,
+                        half_size=HALF)
+    assert sq.omega > 0.0
+    # ... and a heading lagging 0.1 rad behind its facing no longer slows the base down, where
+    # square across it did.
+    lag, _ = follow_path((0.0, 0.0, a - 0.1), path, P, **LIM, clearance=clear, half_size=HALF)
+    square, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.1), path, P, **LIM, clearance=clear)
+    assert math.hypot(lag.vx, lag.vy) == pytest.approx(P.speed, abs=1e-6)
+    assert math.hypot(square.vx, square.vy) < 0.6 * P.speed
+
+
+@pytest.mark.parametrize("clearance", [0.12, 0.16, 0.18, 0.2, 0.22, 0.25, 0.3])
+def test_the_leaning_body_keeps_the_margin_within_the_clearance(clearance):
+    lean = narrow_lean(clearance, HALF, P)
+    assert 0.0 <= lean <= P.narrow_lead
+    reach = HALF[0] * math.cos(lean) + HALF[1] * math.sin(lean)
+    if lean > 0.0:
+        assert reach <= clearance - P.narrow_lead_margin + 1e-9
+    if clearance - P.narrow_lead_margin <= HALF[0]:
+        assert lean == 0.0                            # the tightest places: square across
+
+
 def test_the_plain_float_loop_gives_what_the_formulas_in_numpy_give():
     """The module's formulas written with numpy arrays, on random paths, poses and clearances."""
     rng = np.random.default_rng(3)
@@ -90,15 +127,17 @@ def test_the_plain_float_loop_gives_what_the_formulas_in_numpy_give():
             path[1] = path[0]                                 # a zero-length segment
         pose = (float(rng.normal(0, 0.3)), float(rng.normal(0, 0.3)), float(rng.uniform(-4, 4)))
         clearance = rng.uniform(0.1, 0.6, n) if rng.random() < 0.5 else None
-        got = follow_path(pose, path, P, **LIM, clearance=clearance)
-        want = _follow_path_numpy(pose, path, P, **LIM, clearance=clearance)
+        half = HALF if rng.random() < 0.5 else None
+        got = follow_path(pose, path, P, **LIM, clearance=clearance, half_size=half)
+        want = _follow_path_numpy(pose, path, P, **LIM, clearance=clearance, half_size=half)
         assert got[1] == pytest.approx(want[1], abs=1e-9)
         for g, w in zip((got[0].vx, got[0].vy, got[0].omega),
                         (want[0].vx, want[0].vy, want[0].omega)):
             assert g == pytest.approx(w, abs=1e-9)
 
 
-def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearance=None):
+def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearance=None,
+                       half_size=None):
     from mazebt.robot.messages import BaseReference
 
     x, y, a = pose
@@ -117,10 +156,12 @@ def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearanc
     k = int(np.argmin(np.hypot(*(proj - p).T)))
     s0 = s_cum[k] + t[k] * seg_len[k]
     remaining = float(s_cum[-1] - s0)
-    narrow = False
+    narrow, lean = False, 0.0
     if clearance is not None and len(clearance) == len(pts):
         near = (s_cum >= s0 - params.lookahead) & (s_cum <= s0 + params.lookahead)
         narrow = bool(near.any()) and float(np.min(clearance[near])) < params.sideways_below
+        if narrow and half_size is not None:
+            lean = narrow_lean(float(np.min(clearance[near])), half_size, params)
     reach = params.lookahead_narrow if narrow else params.lookahead
     s = min(s_cum[-1], s0 + reach)
     i = min(max(int(np.searchsorted(s_cum, s, side="right")) - 1, 0), len(pts) - 2)
@@ -146,7 +187,7 @@ def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearanc
     err = math.remainder(phi - a, math.tau)
     facing = phi
     if narrow:
-        facing = min((phi + math.pi / 2, phi - math.pi / 2),
+        facing = min((phi + math.pi / 2 - lean, phi - math.pi / 2 + lean),
                      key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
     if abs(err) > params.turn_first:

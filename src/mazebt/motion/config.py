@@ -63,6 +63,8 @@ class PathParams:
     goal_tolerance: float
     turn_first: float
     sideways_below: float
+    narrow_lead: float
+    narrow_lead_margin: float
 
 
 @dataclass(frozen=True)
@@ -79,7 +81,8 @@ _SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": Turn
 
 
 # Settings for which 0 is meaningful (it turns the feature off); every other one is positive.
-_ZERO_OK = {"blind_project_rad", "covered_turn_halvings", "blind_covered_speed"}
+_ZERO_OK = {"blind_project_rad", "covered_turn_halvings", "blind_covered_speed", "narrow_lead",
+            "narrow_lead_margin"}
 
 
 def load_motion_config(path: str | Path | None = None) -> MotionConfig:

@@ -32,6 +32,12 @@ path:                     # following a planned path (the frontier solver's)
                           # 115 deg either side): turn on the spot before driving on
   sideways_below: 0.27    # wall clearance along the path below this [m] (the 0.2 m half width
                           # plus a margin): drive short side first, facing across the path
+  narrow_lead: 0.35       # ... leaning this far toward the way on [rad] (less where the body
+                          # would not fit, see narrow_lead_margin; 0: square across). Square
+                          # across, the carrot sat at 90 deg where the speed drops toward the
+                          # field of view's edge: 12 % of the suite's time crept or spot-turned
+  narrow_lead_margin: 0.06  # the leaning body's reach across the path stays this far within the
+                          # path's clearance [m] (the planner's 0.16 m less the 0.1 m half side)
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]

@@ -7,7 +7,16 @@ arc length past the robot's projection onto the path; the base translates straig
 
 and turns so the laser faces the way it drives, ``omega = K_z * wrap(phi - a)`` with
 ``phi = atan2(c - p)``; where the path is narrow it faces across it instead (``phi +- pi/2``,
-the 0.2 m short side first), still within the laser's field of view. The speed respects the bends ahead and the goal: a vertex at arc distance
+the 0.2 m short side first), still within the laser's field of view. Facing exactly across, the
+carrot sits at 90 degrees where the speed already drops toward the field of view's edge, and any
+heading lag put it there (12 % of the time crept at 0.1 m/s or turned on the spot at 0.4 rad/s):
+so the base leans ``beta`` toward the way on, ``phi -+ (pi/2 - beta)``, as far as the clearance
+lets the leaning body fit. Across the path a ``2 h_x`` by ``2 h_y`` body leaning by ``beta``
+reaches ``h_x cos beta + h_y sin beta = R sin(beta + alpha)`` (``R = hypot(h_x, h_y)``,
+``alpha = atan2(h_x, h_y)``), which must stay ``narrow_lead_margin`` within the least clearance
+``c`` near the robot:
+
+    beta = clip(asin(min(1, (c - m) / R)) - alpha, 0, narrow_lead). The speed respects the bends ahead and the goal: a vertex at arc distance
 d ahead where the path turns by theta allows
 
     v <= sqrt(v_c(theta)^2 + 2 b d),      v_c = v_corner + (v_max - v_corner) * max(0, 1 - theta / theta_c),
@@ -30,7 +39,8 @@ from mazebt.robot.messages import BaseReference
 
 def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: PathParams,
                 v_max: float, omega_max: float, k_heading: float,
-                clearance: np.ndarray | None = None) -> tuple[BaseReference, float]:
+                clearance: np.ndarray | None = None,
+                half_size: tuple[float, float] | None = None) -> tuple[BaseReference, float]:
     """The base reference that follows ``path`` from ``pose``.
 
     Args:
@@ -42,6 +52,8 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         clearance: wall clearance at each path point [m]; where it is below
             ``params.sideways_below`` within ``params.lookahead`` ahead, the base drives with its
             short side first (heading across the path), which needs half the width.
+        half_size: the body's half length and half width ``(h_x, h_y)`` [m]: where the path is
+            narrow the base leans toward the way on as far as they fit (None: no lean).
 
     Returns:
         The reference (robot frame) and the path length left from the robot's projection [m].
@@ -70,11 +82,13 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
             k, t_k, best = i, t, d
     s0 = s_cum[k] + t_k * seg_len[k]
     remaining = s_cum[-1] - s0
-    narrow = False
+    narrow, lean = False, 0.0
     if clearance is not None and len(clearance) == n:
         near = [c for s_i, c in zip(s_cum, np.asarray(clearance, dtype=float).tolist())
                 if s0 - params.lookahead <= s_i <= s0 + params.lookahead]
         narrow = bool(near) and min(near) < params.sideways_below
+        if narrow and half_size is not None:
+            lean = narrow_lean(min(near), half_size, params)
     # Where it is narrow a short carrot keeps the base on the planned centre line (a long one
     # cuts the corner round a wall end).
     reach = params.lookahead_narrow if narrow else params.lookahead
@@ -101,7 +115,8 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
     facing = phi
     if narrow:
         # Face across the path, on whichever side is nearer the present heading.
-        facing = min((phi + math.pi / 2, phi - math.pi / 2),
+        across = math.pi / 2 - lean
+        facing = min((phi + across, phi - across),
                      key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
     if abs(err) > params.turn_first:
@@ -112,6 +127,18 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - math.pi / 2))
     omega = max(-omega_max, min(omega_max, k_heading * turn))
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining
+
+
+def narrow_lean(clearance: float, half_size: tuple[float, float], params: PathParams) -> float:
+    """How far [rad] the base facing across a narrow path leans toward the way on: the largest
+    ``beta <= params.narrow_lead`` at which the body's reach across the path,
+    ``h_x cos beta + h_y sin beta``, stays ``params.narrow_lead_margin`` within ``clearance``."""
+    hx, hy = half_size
+    room = clearance - params.narrow_lead_margin
+    if params.narrow_lead <= 0.0 or room <= hx:
+        return 0.0
+    r = math.hypot(hx, hy)
+    return max(0.0, min(params.narrow_lead, math.asin(min(1.0, room / r)) - math.atan2(hx, hy)))
 
 
 def _at(pts: list, s_cum: list[float], s: float) -> tuple[float, float]:

@@ -194,8 +194,9 @@ class Explore(Leaf):
             # it, slowly, on what the guard remembers of the blind cone.
             params = dataclasses.replace(params, turn_first=math.pi,
                                          speed=min(params.speed, self.p.unturned_speed))
+        fp = robot.footprint
         cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
-                                self._plan.clearance)
+                                self._plan.clearance, (fp.length / 2, fp.width / 2))
         self._watch_turn(now, pose, cmd)
         held = self._held.update(now, pose) or 0.0
         if target.kind == "door":
