@@ -165,6 +165,23 @@ def test_a_turn_the_guard_holds_gives_way_to_driving_unturned():
         tick(leaf)
     assert w.c.command.vx < -0.1                     # backing along the path
     assert math.hypot(w.c.command.vx, w.c.command.vy) <= 0.2 + 1e-9
+    # Still within the spell, the heading comes round: with the way on ahead the plain command
+    # drives at speed (the spell's 0.2 m/s only stands in for turning on the spot).
+    w.w.pose = (0.5, 0.0, math.pi)
+    w.put(time=0.9)
+    tick(leaf)
+    assert w.c.command.vx > 0.4
+
+
+def test_facing_a_door_candidate_turns_no_slower_than_face_rate():
+    g = JunctionGraph()
+    g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    for heading, rate in ((0.15, 0.5), (0.5, 1.0), (1.0, 1.2)):   # k_z err, at least face_rate
+        w = World(_closed_corridor(), pose=(1.6, 0.0, heading), graph=g)
+        leaf = Explore(door_ask_m=0.0, face_rate=0.5)
+        assert tick(leaf) == Status.RUNNING
+        assert w.c.command.omega == pytest.approx(-rate)
+        assert (w.c.command.vx, w.c.command.vy) == (0.0, 0.0)
 
 
 def _stuck_beside(points) -> tuple[Explore, World]:

@@ -62,6 +62,9 @@ class Explore(Leaf):
               minimum=0.0),
         Param("face_blocked", float, 0.7, "where the safety guard stops the turn, this heading "
               "error still counts as facing the door [rad]", minimum=0.0),
+        Param("face_rate", float, 0.5, "the turn to face a door candidate at its stand point "
+              "is no slower than this [rad/s] (proportional to the heading error above it; at "
+              "10 Hz a tick turns 0.05 rad, within face_tolerance's band)", minimum=0.0),
         Param("door_reach_m", float, 0.5, "held this close to a door candidate's stand point "
               "(within the course's 1.3 m of the door) the robot asks from where it is [m]",
               minimum=0.0),
@@ -188,15 +191,18 @@ class Explore(Leaf):
         self._empty_since = None
         target = self._plan.target
         lim, k = robot.limits, robot.gains.get("k_z", 1.0)
-        params = motion.path
-        if now < self._unturned_until:
-            # The turn toward the way on is held (too narrow to turn): drive on without facing
-            # it, slowly, on what the guard remembers of the blind cone.
-            params = dataclasses.replace(params, turn_first=math.pi,
-                                         speed=min(params.speed, self.p.unturned_speed))
         fp = robot.footprint
-        cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
+        cmd, left = follow_path(pose, self._plan.path, motion.path, lim.v_max, lim.omega_max, k,
                                 self._plan.clearance, (fp.length / 2, fp.width / 2))
+        if now < self._unturned_until and ((cmd.vx == 0.0 and cmd.vy == 0.0) or cmd.vx < 0.0):
+            # The turn toward the way on is held (too narrow to turn): drive on without facing
+            # it, slowly, on what the guard remembers of the blind cone. Only while the way on
+            # lies more than 90 degrees off: within that the plain command drives at speed
+            # (the spell's 0.2 m/s with the carrot ahead was 1.9 % of the suite's time).
+            params = dataclasses.replace(motion.path, turn_first=math.pi,
+                                         speed=min(motion.path.speed, self.p.unturned_speed))
+            cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
+                                    self._plan.clearance, (fp.length / 2, fp.width / 2))
         self._watch_turn(now, pose, cmd)
         held = self._held.update(now, pose) or 0.0
         if target.kind == "door":
@@ -223,7 +229,10 @@ class Explore(Leaf):
                 self.set("command", STOP)
                 self.feedback_message = f"at door candidate {target.door.node}"
                 return Status.SUCCESS
-            cmd = BaseReference(0.0, 0.0, max(-lim.omega_max, min(lim.omega_max, k * err)))
+            # Proportional, but no slower than face_rate: the last few tenths of a radian took
+            # a second at k_z err (2.3 % of the suite's time was these turns).
+            rate = max(self.p.face_rate, k * abs(err))
+            cmd = BaseReference(0.0, 0.0, math.copysign(min(lim.omega_max, rate), err))
         self.set("command", cmd)
         self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
                                 f"{self._plan.length_m:.1f} m"
