@@ -210,6 +210,16 @@ def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows()
     assert cmd.vy < -0.05 and math.hypot(cmd.vx, cmd.vy) == pytest.approx(0.1)
 
 
+def test_stuck_with_nothing_near_it_steps_straight_ahead():
+    import numpy as np
+
+    xs = np.linspace(-1.0, 1.0, 201)
+    leaf, w = _stuck_beside(np.column_stack([xs, np.full_like(xs, 0.8)]))    # a wall 0.8 m left
+    assert leaf.feedback_message.startswith("stuck")
+    cmd = w.c.command
+    assert cmd.vx == pytest.approx(0.1) and abs(cmd.vy) < 1e-9
+
+
 def test_stuck_nose_first_in_a_gap_it_backs_out_when_nothing_ahead_is_clear():
     import numpy as np
 

@@ -91,7 +91,8 @@ class Explore(Leaf):
         Param("escape_s", float, 1.0, "when stuck, edge away from the nearest walls this long "
               "first [s]", minimum=0.0),
         Param("escape_speed", float, 0.1, "speed of that step [m/s]", minimum=0.0),
-        Param("escape_radius", float, 0.45, "returns nearer than this push the step [m]",
+        Param("escape_radius", float, 0.45, "returns nearer than this push the step (none: "
+              "it goes straight ahead) [m]",
               minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
@@ -244,8 +245,8 @@ class Explore(Leaf):
         none is clear, and the guard lets the base back through covered space, 7 directions
         toward the blind cone), each with and without a turn either way, checked against the
         points the guard checked last tick, the one most along the push away from the near
-        returns (their inverse-square weighted mean direction). None when nothing is near or no
-        move is clear."""
+        returns (their inverse-square weighted mean direction); with nothing near, the one most
+        straight ahead. None when no move is clear."""
         pts = self.get("guard_points")
         if pts is None and perception is not None:
             pts = perception.points
@@ -254,11 +255,16 @@ class Explore(Leaf):
             return None
         d2 = np.einsum("ij,ij->i", pts, pts)
         near = d2 < self.p.escape_radius ** 2
-        if not near.any():
-            return None
-        push = -(pts[near] / d2[near, None] ** 1.5).sum(axis=0)
-        n = float(np.hypot(*push))
-        push = push / n if n > 1e-9 else np.zeros(2)
+        if near.any():
+            push = -(pts[near] / d2[near, None] ** 1.5).sum(axis=0)
+            n = float(np.hypot(*push))
+            push = push / n if n > 1e-9 else np.zeros(2)
+        else:
+            # Nothing near, and yet held: the turn toward the way on swings the rear through
+            # ground never covered (the robot came sideways; gen_maze_16 stood so 30 s in open
+            # space until the idle rule ended the run). A step ahead, where the laser sees, puts
+            # the rear over ground the body has covered.
+            push = np.array([1.0, 0.0])
         v = self.p.escape_speed
         limit = motion.safety.blind_bearing
         best = self._best_move(np.linspace(-limit, limit, 15), v, push, pts, robot, motion)
