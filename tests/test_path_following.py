@@ -97,33 +97,12 @@ def test_where_narrow_the_base_leans_toward_the_way_on_as_far_as_the_body_fits()
     sq, _ = follow_path((0.0, 0.0, -math.pi / 2), path, P, **LIM, clearance=clear,
                         half_size=HALF)
     assert sq.omega > 0.0
-    # ... and a heading lagging 0.3 rad behind its facing does not slow the base down, where
-    # square across it does.
-    lag, _ = follow_path((0.0, 0.0, a - 0.3), path, P, **LIM, clearance=clear, half_size=HALF)
-    square, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.3), path, P, **LIM, clearance=clear)
+    # ... and a heading lagging 0.1 rad behind its facing no longer slows the base down, where
+    # square across it did.
+    lag, _ = follow_path((0.0, 0.0, a - 0.1), path, P, **LIM, clearance=clear, half_size=HALF)
+    square, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.1), path, P, **LIM, clearance=clear)
     assert math.hypot(lag.vx, lag.vy) == pytest.approx(P.speed, abs=1e-6)
     assert math.hypot(square.vx, square.vy) < 0.6 * P.speed
-
-
-def test_too_tight_to_lean_a_heading_lagging_the_facing_across_keeps_its_speed():
-    path = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
-    tight = np.array([0.16, 0.16, 0.16])
-    assert narrow_lean(0.16, HALF, P) == 0.0
-    # Square across is -90 deg; the heading lags 0.1 rad behind: the carrot 1.67 rad off.
-    lag, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.1), path, P, **LIM, clearance=tight,
-                         half_size=HALF)
-    assert math.hypot(lag.vx, lag.vy) == pytest.approx(P.speed, abs=1e-6) and lag.omega > 0
-    # 0.25 rad behind (1.82 off): past the slack's band it slows, farther it turns first.
-    late, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.25), path, P, **LIM, clearance=tight,
-                          half_size=HALF)
-    assert 0.0 < math.hypot(late.vx, late.vy) < P.speed
-    back, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.4), path, P, **LIM, clearance=tight,
-                          half_size=HALF)
-    assert (back.vx, back.vy) == (0.0, 0.0) and back.omega > 0
-    # Where it is not narrow the same 1.67 rad is the slow edge of the view, as before.
-    wide, _ = follow_path((0.0, 0.0, -math.pi / 2 - 0.1), path, P, **LIM,
-                          clearance=np.array([0.4, 0.4, 0.4]), half_size=HALF)
-    assert (wide.vx, wide.vy) == (0.0, 0.0) or math.hypot(wide.vx, wide.vy) < 0.6 * P.speed
 
 
 @pytest.mark.parametrize("clearance", [0.12, 0.16, 0.18, 0.2, 0.22, 0.25, 0.3])
@@ -211,10 +190,9 @@ def _follow_path_numpy(pose, path, params, v_max, omega_max, k_heading, clearanc
         facing = min((phi + math.pi / 2 - lean, phi - math.pi / 2 + lean),
                      key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
-    off = abs(err) - (params.narrow_slack if narrow else 0.0)
-    if off > params.turn_first:
+    if abs(err) > params.turn_first:
         v = 0.0
-    elif off > math.pi / 2 and params.turn_first < math.pi:
-        v *= max(0.2, (params.turn_first - off) / (params.turn_first - math.pi / 2))
+    elif abs(err) > math.pi / 2 and params.turn_first < math.pi:
+        v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - math.pi / 2))
     omega = max(-omega_max, min(omega_max, k_heading * turn))
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining

@@ -65,7 +65,6 @@ class PathParams:
     sideways_below: float
     narrow_lead: float
     narrow_lead_margin: float
-    narrow_slack: float
 
 
 @dataclass(frozen=True)
@@ -83,7 +82,7 @@ _SECTIONS = {"corridor": CorridorParams, "turn": TurnParams, "turn_around": Turn
 
 # Settings for which 0 is meaningful (it turns the feature off); every other one is positive.
 _ZERO_OK = {"blind_project_rad", "covered_turn_halvings", "blind_covered_speed", "narrow_lead",
-            "narrow_lead_margin", "narrow_slack"}
+            "narrow_lead_margin"}
 
 
 def load_motion_config(path: str | Path | None = None) -> MotionConfig:

@@ -38,10 +38,6 @@ path:                     # following a planned path (the frontier solver's)
                           # field of view's edge: 12 % of the suite's time crept or spot-turned
   narrow_lead_margin: 0.06  # the leaning body's reach across the path stays this far within the
                           # path's clearance [m] (the planner's 0.16 m less the 0.1 m half side)
-  narrow_slack: 0.15      # where narrow, the carrot may lie this much farther off the heading
-                          # [rad] before the base slows toward the view's edge or turns on the
-                          # spot: too tight to lean, the heading lags the facing across and the
-                          # carrot sat just past 90 deg (3 % of the time crept at 0.15 m/s)
 
 safety:
   margin: 0.03            # clearance the footprint must keep from every laser point [m]

@@ -119,16 +119,12 @@ def follow_path(pose: tuple[float, float, float], path: np.ndarray, params: Path
         facing = min((phi + across, phi - across),
                      key=lambda f: abs(math.remainder(f - a, math.tau)))
     turn = math.remainder(facing - a, math.tau)
-    # Where narrow and too tight to lean, the heading lags the facing across the path and the
-    # carrot sits just past 90 degrees: it may lie narrow_slack farther off before the base
-    # slows or turns on the spot (the guard projects a translation past its blind bearing).
-    off = abs(err) - (params.narrow_slack if narrow else 0.0)
-    if off > params.turn_first:
+    if abs(err) > params.turn_first:
         v = 0.0  # the way on lies in the laser's blind cone: turn to see it before driving
-    elif off > math.pi / 2 and params.turn_first < math.pi:
+    elif abs(err) > math.pi / 2 and params.turn_first < math.pi:
         # Beyond sideways, toward the edge of the field of view (turn_first >= pi: the caller
         # drives unturned on purpose, at the speed it set).
-        v *= max(0.2, (params.turn_first - off) / (params.turn_first - math.pi / 2))
+        v *= max(0.2, (params.turn_first - abs(err)) / (params.turn_first - math.pi / 2))
     omega = max(-omega_max, min(omega_max, k_heading * turn))
     return BaseReference(v * math.cos(err), v * math.sin(err), omega), remaining
 
