@@ -10,7 +10,10 @@ the active leaf, `explore`'s target (its feedback), whether the safety guard hel
 (sent less than half the asked translation, or of a spot turn's rate) and the true speed (> 0.3
 m/s fast, 0.03 to 0.3 slow, below that a spot turn or standing). The held ticks are then split
 by why: a translation past the guard's blind bearing, a spot turn refused, a translation scaled
-or stopped.
+or stopped. Last, `explore`'s asks by the bearing of the asked translation (where the carrot
+lies off the heading): the share of the time and the mean speed asked in each band, which shows
+whether slowness is asked by the path follower or imposed by the guard (session 6: facing
+square across narrow paths, 7.6 % of the time asked 0.15 m/s with the carrot 1.65-1.75 rad off).
 """
 
 from __future__ import annotations
@@ -62,6 +65,25 @@ def tick_class(row: dict, speed: float, turn_rate: float) -> tuple[str, str | No
     return (f"{kind}: spot turn" if turn_rate > 0.1 else f"{kind}: standing"), None
 
 
+BANDS = (0.0, 0.5, 1.0, 1.4, 1.57, 1.65, 1.75, 1.85, 2.5, math.pi + 1e-9)   # [rad]
+
+
+def ask_band(row: dict, asks: dict) -> None:
+    """Count an `explore` tick that asked a translation in its bearing band (ticks, speed sum)."""
+    if row["active"] != "Explore" or row["feedback"].startswith("stuck"):
+        return
+    rvx, rvy = float(row["req_vx"]), float(row["req_vy"])
+    v = math.hypot(rvx, rvy)
+    if v < 0.02:
+        band = "spot turn or stop"
+    else:
+        b = abs(math.atan2(rvy, rvx))
+        k = next(i for i in range(len(BANDS) - 1) if b < BANDS[i + 1])
+        band = f"{BANDS[k]:.2f}-{min(BANDS[k + 1], math.pi):.2f} rad"
+    n, total = asks.get(band, (0, 0.0))
+    asks[band] = (n + 1, total + v)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", type=Path, help="the bench's --out folder (run with --keep-runs)")
@@ -70,7 +92,7 @@ def main() -> None:
     runs = sorted((args.out / "runs").glob("*"))
     if not runs:
         raise SystemExit(f"{args.out}/runs: no run folders (run the bench with --keep-runs)")
-    rows, classes, held = [], {}, {}
+    rows, classes, held, asks = [], {}, {}, {}
     for d in runs:
         s = json.loads((d / "summary.json").read_text())
         if args.generated and "gen" not in s["world"]:
@@ -88,6 +110,7 @@ def main() -> None:
                 if i >= len(speed):
                     break
                 c, why = tick_class(row, speed[i], turn[i])
+                ask_band(row, asks)
                 classes[c] = classes.get(c, 0) + 1
                 if why is not None:
                     held[why] = held.get(why, 0) + 1
@@ -115,6 +138,10 @@ def main() -> None:
         print(f"the guard holding ({total_held / 10:.0f} s), by why:")
         for w, n in sorted(held.items(), key=lambda kv: -kv[1]):
             print(f"  {w:36s} {100 * n / total_held:5.1f} %")
+    if asks:
+        print("explore's asks by the carrot's bearing (share of all the time, mean speed asked):")
+        for band, (n, v) in sorted(asks.items()):
+            print(f"  {band:20s} {100 * n / total:5.1f} %  {v / n:.2f} m/s")
 
 
 if __name__ == "__main__":
