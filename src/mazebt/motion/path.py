@@ -16,8 +16,10 @@ reaches ``h_x cos beta + h_y sin beta = R sin(beta + alpha)`` (``R = hypot(h_x, 
 ``alpha = atan2(h_x, h_y)``), which must stay ``narrow_lead_margin`` within the least clearance
 ``c`` near the robot:
 
-    beta = clip(asin(min(1, (c - m) / R)) - alpha, 0, narrow_lead). The speed respects the bends ahead and the goal: a vertex at arc distance
-d ahead where the path turns by theta allows
+    beta = clip(asin(min(1, (c - m) / R)) - alpha, 0, narrow_lead).
+
+The speed respects the bends ahead and the goal: a vertex at arc distance d ahead where the path
+turns by theta allows
 
     v <= sqrt(v_c(theta)^2 + 2 b d),      v_c = v_corner + (v_max - v_corner) * max(0, 1 - theta / theta_c),
 
