@@ -165,6 +165,23 @@ def test_a_turn_the_guard_holds_gives_way_to_driving_unturned():
         tick(leaf)
     assert w.c.command.vx < -0.1                     # backing along the path
     assert math.hypot(w.c.command.vx, w.c.command.vy) <= 0.2 + 1e-9
+    # Still within the spell, the heading comes round: with the way on ahead the plain command
+    # drives at speed (the spell's 0.2 m/s only stands in for turning on the spot).
+    w.w.pose = (0.5, 0.0, math.pi)
+    w.put(time=0.9)
+    tick(leaf)
+    assert w.c.command.vx > 0.4
+
+
+def test_facing_a_door_candidate_turns_no_slower_than_face_rate():
+    g = JunctionGraph()
+    g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})
+    for heading, rate in ((0.15, 0.5), (0.5, 1.0), (1.0, 1.2)):   # k_z err, at least face_rate
+        w = World(_closed_corridor(), pose=(1.6, 0.0, heading), graph=g)
+        leaf = Explore(door_ask_m=0.0, face_rate=0.5)
+        assert tick(leaf) == Status.RUNNING
+        assert w.c.command.omega == pytest.approx(-rate)
+        assert (w.c.command.vx, w.c.command.vy) == (0.0, 0.0)
 
 
 def _stuck_beside(points) -> tuple[Explore, World]:
@@ -191,6 +208,16 @@ def test_stuck_it_first_edges_away_from_the_walls_with_a_move_the_guard_allows()
     assert leaf.feedback_message.startswith("stuck")
     cmd = w.c.command
     assert cmd.vy < -0.05 and math.hypot(cmd.vx, cmd.vy) == pytest.approx(0.1)
+
+
+def test_stuck_with_nothing_near_it_steps_straight_ahead():
+    import numpy as np
+
+    xs = np.linspace(-1.0, 1.0, 201)
+    leaf, w = _stuck_beside(np.column_stack([xs, np.full_like(xs, 0.8)]))    # a wall 0.8 m left
+    assert leaf.feedback_message.startswith("stuck")
+    cmd = w.c.command
+    assert cmd.vx == pytest.approx(0.1) and abs(cmd.vy) < 1e-9
 
 
 def test_stuck_nose_first_in_a_gap_it_backs_out_when_nothing_ahead_is_clear():
