@@ -173,3 +173,104 @@ def test_wait_door_open_slid_beams_ignores_a_single_beam_and_can_be_off():
     assert tick(off) == Status.RUNNING
     b.put(time=1.6)
     assert tick(off) == Status.FAILURE
+
+
+def _dead_end_grid():
+    """The map of _scan_with_door's dead end as seen many times with the door shut: free
+    inside, its end wall at x = 0.8 (the door) and its side walls at l_max."""
+    from gridkit import FREE_L, grid, paint
+
+    g = grid(4.0)
+    top = g.config.l_max
+    paint(g, -0.5, -0.5, 0.8, 0.5, FREE_L)
+    paint(g, 0.8, -0.55, 0.85, 0.55, top)                 # the door
+    paint(g, -0.5, 0.5, 1.6, 0.55, top)                   # the side walls, on past the door
+    paint(g, -0.5, -0.55, 1.6, -0.5, top)
+    return g
+
+
+def _door_board(g):
+    import py_trees
+    from py_trees.common import Access
+
+    b = Board()
+    w = py_trees.blackboard.Client(name="test-world-model")
+    for k in ("pose", "target", "occupancy"):
+        w.register_key(key=k, access=Access.WRITE, remap_to="/" + k)
+    w.pose, w.target, w.occupancy = (0.0, 0.0, 0.0), None, g
+    b.put(perception=_dead_end_with_wall_at(0.8), scan=_scan_with_door(0.0))
+    return b
+
+
+def test_wait_door_open_frees_the_door_line_the_scan_sees_through_and_waits_for_the_map():
+    # The door slides away whole: its cells on the map, seen shut many times, would take ten
+    # scans to turn free. The wait frees those the scan sees through and ends when the band
+    # toward the door is free on the map; the side walls stay.
+    g = _dead_end_grid()
+    b = _door_board(g)
+    leaf = WaitDoorOpen(timeout=1.5, slid_beams=5, slid_settle_s=3.5)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=0.4, scan=_scan_with_door(1.0))
+    assert tick(leaf) == Status.SUCCESS and "sliding" in leaf.feedback_message
+    assert g.all_free([0.82, 0.82, 1.0], [0.0, 0.3, 0.0])           # the door's cells, beyond
+    assert not g.all_free([0.5], [0.52]) and not g.all_free([1.2], [-0.52])   # side walls
+
+
+def test_wait_door_open_without_freeing_waits_for_the_map_at_most_slid_settle_s():
+    g = _dead_end_grid()
+    b = _door_board(g)
+    leaf = WaitDoorOpen(timeout=1.5, slid_beams=5, slid_settle_s=3.5, door_line_m=0.0)
+    tick(leaf)
+    b.put(time=0.4, scan=_scan_with_door(1.0))
+    assert tick(leaf) == Status.RUNNING                 # seen sliding, the map still shut
+    # The free distance ahead grows too: still waiting for the map (it ended the wait at once).
+    b.put(time=1.0, perception=_dead_end_with_wall_at(2.3))
+    assert tick(leaf) == Status.RUNNING and "waiting for the map" in leaf.feedback_message
+    b.put(time=3.8)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=4.0)
+    assert tick(leaf) == Status.SUCCESS and "not through" in leaf.feedback_message
+    # The map sees the way through (the grid folded the scans): at once.
+    g2 = _dead_end_grid()
+    b2 = _door_board(g2)
+    from gridkit import FREE_L, paint
+    leaf2 = WaitDoorOpen(name="map", timeout=1.5, slid_beams=5, door_line_m=0.0)
+    tick(leaf2)
+    paint(g2, 0.8, -0.5, 1.6, 0.5, FREE_L)
+    b2.put(time=0.5, perception=_dead_end_with_wall_at(2.3))
+    assert tick(leaf2) == Status.SUCCESS
+
+
+def test_wait_door_open_with_nothing_ahead_at_the_start_waits_slid_settle_s():
+    # Held where nothing lies in the band toward the door (free distance inf): no door line to
+    # free or to watch on the map, a slide seen in the scan ends the wait after slid_settle_s.
+    import dataclasses
+
+    import numpy as np
+
+    g = _dead_end_grid()
+    b = _door_board(g)
+    b.put(perception=dataclasses.replace(_dead_end_with_wall_at(0.8), points=np.zeros((0, 2))))
+    leaf = WaitDoorOpen(timeout=1.5, slid_beams=5, slid_settle_s=3.5)
+    assert tick(leaf) == Status.RUNNING
+    b.put(time=0.4, scan=_scan_with_door(1.0))
+    assert tick(leaf) == Status.RUNNING and "sliding" in leaf.feedback_message
+    b.put(time=3.9)
+    assert tick(leaf) == Status.SUCCESS
+
+
+def test_wait_door_open_waits_until_the_planner_can_pass_not_only_a_slit():
+    # The map sees a 0.2 m slit where the door was: free straight ahead, but too narrow for the
+    # planner's clearance; the wait goes on until the gap is wide enough to plan through.
+    from gridkit import FREE_L, paint
+
+    g = _dead_end_grid()
+    b = _door_board(g)
+    leaf = WaitDoorOpen(timeout=1.5, slid_beams=5, door_line_m=0.0)
+    tick(leaf)
+    paint(g, 0.8, -0.1, 1.6, 0.1, FREE_L)
+    b.put(time=0.5, perception=_dead_end_with_wall_at(2.3))
+    assert tick(leaf) == Status.RUNNING and "waiting for the map" in leaf.feedback_message
+    paint(g, 0.8, -0.5, 1.6, 0.5, FREE_L)
+    b.put(time=0.7)
+    assert tick(leaf) == Status.SUCCESS

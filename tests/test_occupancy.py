@@ -110,3 +110,33 @@ def test_bad_config_is_a_user_error_naming_the_key(tmp_path: Path, old, new, exp
     with pytest.raises(UserError) as e:
         load_occupancy_config(bad)
     assert expect in str(e.value) and "occ.yaml" in str(e.value)
+
+
+def test_clear_seen_through_frees_only_cells_the_scan_sees_past():
+    # A wall seen many times 0.8 m ahead (l_max) is gone: beams now reach 2 m. Its cells turn
+    # free at once; a wall cell the beams end at, and a cell behind it, are left as they are.
+    import dataclasses as dc
+    import numpy as np
+
+    from leafkit import scan_from_points
+    from mazebt.world_model.occupancy import OccupancyGrid, load_occupancy_config
+
+    g = OccupancyGrid(dc.replace(load_occupancy_config(), extent_m=6.0))
+    top = g.config.l_max
+    iy, ix = g.cell_of(0.82, 0.0)
+    g.log_odds[iy - 6:iy + 7, ix] = top                      # the old wall, 0.6 m long
+    scan = scan_from_points(lambda a: np.where(np.abs(a) < 0.3, 2.0 / np.cos(a), 0.5))
+    ys = np.linspace(-0.3, 0.3, 13)
+    assert not g.all_free(np.full(13, 0.82), ys)
+    g.log_odds[g.cell_of(0.4, 0.45)] = top                   # where a beam ends (0.5 m)
+    g.log_odds[g.cell_of(0.8, 0.85)] = top                   # behind it
+    changed = g.clear_seen_through((0.0, 0.0, 0.0), scan,
+                                   np.concatenate([np.full(13, 0.82), [0.4, 0.8]]),
+                                   np.concatenate([ys * 0.9, [0.45, 0.85]]))
+    assert changed >= 10
+    assert g.all_free(np.full(11, 0.82), ys[1:-1] * 0.9)
+    assert g.log_odds[g.cell_of(0.4, 0.45)] == top and g.log_odds[g.cell_of(0.8, 0.85)] == top
+    # The same call again changes nothing; the robot turned away: nothing seen through there.
+    assert g.clear_seen_through((0.0, 0.0, 0.0), scan, np.full(13, 0.82), ys * 0.9) == 0
+    g.log_odds[iy, ix] = top
+    assert g.clear_seen_through((0.0, 0.0, 2.5), scan, np.array([0.82]), np.array([0.0])) == 0

@@ -131,6 +131,45 @@ class OccupancyGrid:
         out[lo > self.config.occupied_above] = OCCUPIED
         return out
 
+    def all_free(self, x: np.ndarray, y: np.ndarray) -> bool:
+        """Whether every map point (x, y) lies in a FREE cell (False if one is off the grid)."""
+        ix = np.floor((np.asarray(x) - self.origin[0]) / self.cell_m).astype(np.intp)
+        iy = np.floor((np.asarray(y) - self.origin[1]) / self.cell_m).astype(np.intp)
+        if ix.size == 0:
+            return True
+        if ix.min() < 0 or iy.min() < 0 or ix.max() >= self.n or iy.max() >= self.n:
+            return False
+        return bool(np.all(self.log_odds[iy, ix] < self.config.free_below))
+
+    def clear_seen_through(self, pose: tuple[float, float, float], scan: LaserScan,
+                           x: np.ndarray, y: np.ndarray) -> int:
+        """Set the cells holding map points (x, y) that ``scan``, taken at map pose ``pose``,
+        sees through to just free (``free_below + l_free``); returns how many cells changed.
+
+        A point is seen through when the beam toward it and both its neighbours reach at least
+        a cell beyond it (or return nothing). For a door seen opening (``wait_door_open``): a
+        wall cell seen many times sits at ``l_max`` and would take ten folded scans to turn
+        free once the door has slid away; cells hidden behind walls are left as they are.
+        """
+        r = np.where(scan.valid, scan.ranges, np.inf)
+        dx, dy = np.asarray(x, dtype=float) - pose[0], np.asarray(y, dtype=float) - pose[1]
+        dist = np.hypot(dx, dy)
+        bearing = np.remainder(np.arctan2(dy, dx) - pose[2] - scan.angle_min, 2 * math.pi)
+        k = np.rint(bearing / scan.angle_increment).astype(np.intp)
+        through = (k >= 1) & (k < r.size - 1)
+        k = np.where(through, k, 1)
+        for j in (-1, 0, 1):
+            through &= r[k + j] >= dist + self.cell_m
+        ix = np.floor((np.asarray(x)[through] - self.origin[0]) / self.cell_m).astype(np.intp)
+        iy = np.floor((np.asarray(y)[through] - self.origin[1]) / self.cell_m).astype(np.intp)
+        ok = (ix >= 0) & (iy >= 0) & (ix < self.n) & (iy < self.n)
+        flat = np.unique(iy[ok] * self.n + ix[ok])
+        lo = self.log_odds.reshape(-1)
+        free = self.config.free_below + self.config.l_free
+        changed = flat[lo[flat] > free]
+        lo[changed] = free
+        return int(changed.size)
+
     # ---- update ---------------------------------------------------------------------------
 
     def integrate(self, pose: tuple[float, float, float], scan: LaserScan) -> None:

@@ -7,6 +7,8 @@ so the tree can move on (and the solver marks the place a dead end).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from py_trees.common import Status
 
@@ -16,8 +18,12 @@ from mazebt.bt.registry import register
 from mazebt.motion.corridor import front_distance
 from mazebt.robot.messages import STOP
 from mazebt.runs import true_runs
+from mazebt.solving.frontier import plan_to
 from mazebt.vision.perception import JunctionKind, Opening
 from mazebt.world_model.frames import transform_points
+
+_PAST_LINE_M = 0.1   # a path end this far past where the door stood is on its far side (its
+                     # thickness plus a cell)
 
 
 @register
@@ -48,13 +54,21 @@ class WaitDoorOpen(Leaf):
     find no return): the robot stands still, so only a door sliding away changes the scan. That
     sees a door start to slide within a few ticks, wherever it is (a request opens any door the
     whole robot is within 1.3 m of, not only the candidate aimed at), so a short ``timeout``
-    tells a wall from a door. It then waits ``slid_settle_s`` more, facing the door: the
-    occupancy grid needs about ten scans to see a wall cell free, and a robot that left at once
-    planned with the door still closed on its map and drove away from it.
+    tells a wall from a door.
+
+    However it was seen opening, it then waits, facing the door, until the occupancy grid sees
+    the way through (the frontier planner, with its clearances, finds a path past where the
+    door stood), at most ``slid_settle_s``; meanwhile the cells of the door's line that the
+    scan sees through are set free at once (``door_line_m``). The grid needs
+    about ten scans to see a wall cell free, and a robot that left at once planned with the door
+    still closed on its map and drove away from it (gen_maze_59, seed 1: the free distance grew
+    1.2 s after the request, the door's cells stayed occupied and the run ended ``no_exit``).
+    Without a grid (the junction-graph trees) the free distance or the junction ends the wait
+    at once, and a slide seen in the scan after ``slid_settle_s``.
     """
 
     TYPE = "wait_door_open"
-    READS = (keys.PERCEPTION, keys.TIME, keys.TARGET, keys.POSE, keys.SCAN)
+    READS = (keys.PERCEPTION, keys.TIME, keys.TARGET, keys.POSE, keys.SCAN, keys.OCCUPANCY)
     WRITES = (keys.COMMAND,)
     PARAMS = (Param("timeout", float, 8.0, "seconds to wait before giving up", minimum=0.0),
               Param("opened_by", float, 0.3, "growth of the free distance ahead that means the "
@@ -66,8 +80,13 @@ class WaitDoorOpen(Leaf):
                     minimum=0),
               Param("slid_near_m", float, 2.0, "... counting only beams that first hit "
                     "something this near (a door the request can open) [m]", minimum=0.0),
-              Param("slid_settle_s", float, 3.5, "once a door is seen sliding, wait this long "
-                    "for the map to see it open (no timeout meanwhile) [s]", minimum=0.0))
+              Param("slid_settle_s", float, 3.5, "once a door is seen opening, wait at most this "
+                    "long for the map to see the way through it (no timeout meanwhile) [s]",
+                    minimum=0.0),
+              Param("door_line_m", float, 0.8, "meanwhile the cells of the door's line (this far "
+                    "either side of the way toward it, from 0.1 m before where it stood to "
+                    "opened_by past) that the scan sees through are free at once in the map, not "
+                    "after ten scans (0: off) [m]", minimum=0.0))
 
     def initialise(self) -> None:
         self._start = self.get("time", 0.0)
@@ -75,6 +94,7 @@ class WaitDoorOpen(Leaf):
         scan = self.get("scan")
         self._ranges0 = None if scan is None else self._ranges(scan)
         self._slid_at: float | None = None
+        self._open_at: float | None = None
 
     @staticmethod
     def _ranges(scan) -> np.ndarray:
@@ -105,25 +125,87 @@ class WaitDoorOpen(Leaf):
             pts = transform_points((0.0, 0.0, pose[2] - target.door.facing_rad), pts)
         return front_distance(pts, self.p.half_width)
 
+    def _toward(self) -> float | None:
+        """The map-frame direction toward the door: the targeted candidate's facing, else the
+        heading (None without a pose)."""
+        target, pose = self.get("target"), self.get("pose")
+        if pose is None:
+            return None
+        return target.door.facing_rad if target is not None and target.door is not None \
+            else pose[2]
+
+    def _map_through(self) -> bool | None:
+        """Whether the occupancy grid sees the way through the door: the frontier planner
+        (its clearances) finds a path from the robot past the door's line toward the point
+        ``opened_by`` beyond where the door stood. None without a grid, a pose or a door seen
+        in the band toward it when the wait began."""
+        grid, pose, toward = self.get("occupancy"), self.get("pose"), self._toward()
+        if grid is None or pose is None or toward is None or not self._door_seen():
+            return None
+        c, s = math.cos(toward), math.sin(toward)
+        beyond = self._front0 + self.p.opened_by
+        found = plan_to(grid, pose[:2], (pose[0] + c * beyond, pose[1] + s * beyond))
+        if found is None:
+            return False
+        end = found.path[-1]
+        return (end[0] - pose[0]) * c + (end[1] - pose[1]) * s >= self._front0 + _PAST_LINE_M
+
+    def _door_seen(self) -> bool:
+        """Whether the wait began with the door in the band toward it (a finite free distance:
+        the door's line is known)."""
+        return self._front0 is not None and math.isfinite(self._front0)
+
+    def _clear_door_line(self) -> None:
+        """The cells of the door's line the scan sees through: free in the map at once."""
+        grid, scan, pose, toward = self.get("occupancy"), self.get("scan"), self.get("pose"), \
+            self._toward()
+        if grid is None or scan is None or pose is None or toward is None or \
+                not self._door_seen() or self.p.door_line_m <= 0:
+            return
+        step = 0.5 * grid.cell_m
+        along = np.arange(max(0.0, self._front0 - 0.1), self._front0 + self.p.opened_by + 1e-9,
+                          step)
+        across = np.arange(-self.p.door_line_m, self.p.door_line_m + 1e-9, step)
+        a, b = np.meshgrid(along, across)
+        c, s = math.cos(toward), math.sin(toward)
+        grid.clear_seen_through(pose, scan, pose[0] + c * a - s * b, pose[1] + s * a + c * b)
+
+    def _opened(self, now: float, how: str) -> Status:
+        """The door was seen opening (``how``): SUCCESS once the map sees the way through (or
+        without a map), else RUNNING until ``slid_settle_s`` after it was first seen."""
+        if self._open_at is None:
+            self._open_at = now if self._slid_at is None else self._slid_at
+        self._clear_door_line()
+        through = self._map_through()
+        if through is None or through:
+            self.feedback_message = how
+            return Status.SUCCESS
+        if now - self._open_at >= self.p.slid_settle_s:
+            self.feedback_message = f"{how}; the map not through it in {self.p.slid_settle_s} s"
+            return Status.SUCCESS
+        self.feedback_message = f"{how}, {now - self._open_at:.1f} s: waiting for the map"
+        return Status.RUNNING
+
     def update(self) -> Status:
         self.set("command", STOP)
+        now = self.get("time", 0.0)
         perception = self.get("perception")
         if perception is not None:
             j = perception.junction
             if j.kind is not JunctionKind.DEAD_END and not perception.door_candidate and (
                     j.kind is JunctionKind.CORRIDOR or Opening.FRONT in j.openings):
-                self.feedback_message = "door open"
-                return Status.SUCCESS
+                return self._opened(now, "door open")
         front = self._front()
-        if front is not None and self._front0 is not None and \
-                front >= self._front0 + self.p.opened_by:
-            self.feedback_message = f"door open: {front:.2f} m free ahead"
-            return Status.SUCCESS
-        now = self.get("time", 0.0)
+        if front is not None and self._door_seen() and front >= self._front0 + self.p.opened_by:
+            return self._opened(now, f"door open: {front:.2f} m free ahead")
+        if self._open_at is not None:
+            # Seen open before (the way ahead may close again as the door's edge passes).
+            return self._opened(now, "door open")
         if self._slid_at is None and self.p.slid_beams and self._slid() >= self.p.slid_beams:
             self._slid_at = now
         if self._slid_at is not None:
-            if now - self._slid_at >= self.p.slid_settle_s:
+            self._clear_door_line()
+            if self._map_through() or now - self._slid_at >= self.p.slid_settle_s:
                 self.feedback_message = "door open: seen sliding"
                 return Status.SUCCESS
             self.feedback_message = f"door sliding open, {now - self._slid_at:.1f} s"
