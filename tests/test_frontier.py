@@ -106,6 +106,20 @@ def test_a_door_competes_at_its_extra_cost():
     assert plan(g, (0.0, 0.0), 0.0, doors=(door,), config=dear).target.kind == "frontier"
 
 
+def test_the_packaged_door_cost_tries_a_candidate_ahead_before_a_frontier_behind():
+    # The robot 0.5 m from the start faces a door candidate 1.1 m ahead; the corridor's open end
+    # is 3.5 m behind it. At 3 m a door came after that frontier.
+    g = grid()
+    corridor_x(g, -3.0, 2.0, 0.0, 1.0)
+    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)
+    door = DoorSite("n0", (1.6, 0.0), 0.0)
+    cfg = load_frontier_config()
+    assert cfg.door_cost_m == pytest.approx(1.0)
+    assert plan(g, (0.5, 0.0), 0.0, doors=(door,), config=cfg).target.kind == "door"
+    old = dataclasses.replace(cfg, door_cost_m=3.0)
+    assert plan(g, (0.5, 0.0), 0.0, doors=(door,), config=old).target.kind == "frontier"
+
+
 def test_small_holes_are_not_frontiers():
     g = _closed_corridor()
     paint(g, 0.5, -0.05, 0.65, 0.1, 0.0)              # a 3 x 3 hole of unknown cells mid-corridor

@@ -13,8 +13,10 @@ max_hole_cells: 12        # unknown islands up to this size (0.03 m^2) are gaps 
 heading_cost_m: 1.0       # turning round to reach a frontier costs this much extra [m]
 keep_goal_m: 1.0          # the frontier already aimed at gets this bonus: no dithering [m]
 keep_goal_radius_m: 1.0   # ... every frontier group with a cell this near the last goal [m]
-door_cost_m: 3.0          # a door candidate competes with frontiers at this extra cost [m]: a try
-                          # costs about 2.5 s (stop, ask, 1.5 s wait), 6 m made it too late
+door_cost_m: 1.0          # a door candidate competes with frontiers at this extra cost [m]: a try
+                          # costs about 4 s (stop, ask, 3 s wait) but a candidate passed by and
+                          # tried later costs the way back; 3 m: 2.4 +- 1.4 % slower (two seeds,
+                          # docs/solving.md "Session 6"), 6 m made it too late
 door_known_cost_m: 20.0   # ... plus this times the fraction of the strip behind its end wall
                           # already seen: a door onto known space leads nowhere new, try it last [m]
 door_beyond_m: 1.0        # depth of that strip [m]
