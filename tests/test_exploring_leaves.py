@@ -3,7 +3,6 @@ occupancy grids (no simulator)."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import py_trees
@@ -281,9 +280,5 @@ def test_once_a_door_opened_the_other_candidates_wait_until_nothing_else_is_left
     tick(Explore(door_cost_m=0.0))                 # a frontier left: it comes first
     assert w2.w.target.kind == "frontier"
     w3 = World(_open_corridor(), graph=g)
-    both = Explore(door_cost_m=0.0, one_door=False)
-    # Door and frontier lie straight out from the start: the outward bias (1 m per metre) makes
-    # them equal; without it the nearer door comes first.
-    both._config = dataclasses.replace(both._config, outward_bias=0.0)
-    tick(both)
+    tick(Explore(door_cost_m=0.0, one_door=False))
     assert w3.w.target.kind == "door"

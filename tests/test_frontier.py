@@ -47,8 +47,7 @@ def test_prefers_the_frontier_ahead_over_an_equal_one_behind():
 def test_the_previous_goal_is_kept_against_a_slightly_cheaper_one():
     g = grid()
     corridor_x(g, -2.0, 2.3, 0.0, 1.0)
-    # Both ends lie straight out from the start: the outward bias would make them equal.
-    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0, outward_bias=0.0)
+    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0)
     free_choice = plan(g, (0.0, 0.0), 0.0, config=cfg)
     assert free_choice.target.xy[0] < 0                # west end is 0.3 m nearer
     kept = plan(g, (0.0, 0.0), 0.0, config=cfg,
@@ -64,8 +63,7 @@ def test_the_previous_goal_is_kept_when_its_cheapest_cell_has_moved_along_the_fr
     paint(g, -2.0, -1.0, 2.3, 1.0, FREE_L)
     paint(g, -2.0, 1.0, 2.3, 1.05, OCC_L)            # walls along both long sides: the east
     paint(g, -2.0, -1.05, 2.3, -1.0, OCC_L)          # and west edges are separate groups
-    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0, keep_goal_m=1.0,
-                              outward_bias=0.0)        # both edges straight out from the start
+    cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0, keep_goal_m=1.0)
     last = plan(g, (0.0, 0.0), 0.0, config=cfg).target
     prev = dataclasses.replace(last, xy=(2.6, 0.6))
     near = dataclasses.replace(cfg, keep_goal_radius_m=1.0)
@@ -275,9 +273,7 @@ def test_a_frontier_farther_from_the_start_is_preferred_by_the_outward_bias():
     g = grid()
     corridor_x(g, -1.5, 3.0, 0.0, 1.0)
     cfg = load_frontier_config()
-    assert cfg.outward_bias == pytest.approx(1.0)
-    assert plan(g, (0.5, 0.0), math.pi / 2, config=cfg).target.xy[0] > 2.5   # 2.5 - 3 m
-    half = dataclasses.replace(cfg, outward_bias=0.5)
-    assert plan(g, (0.5, 0.0), math.pi / 2, config=half).target.xy[0] > 2.5  # 2.5 - 1.5 m
+    assert cfg.outward_bias == pytest.approx(0.5)
+    assert plan(g, (0.5, 0.0), math.pi / 2, config=cfg).target.xy[0] > 2.5   # 2.5 - 1.5 m
     off = dataclasses.replace(cfg, outward_bias=0.0)
     assert plan(g, (0.5, 0.0), math.pi / 2, config=off).target.xy[0] < -1.0  # 2.0 m

@@ -28,11 +28,12 @@ outside_bonus_m: 10.0     # a frontier group reaching outside the box of the occ
                           # this much less [m]: free space beyond every wall seen was seen through
                           # the exit (occupancy.yaml no_return_run); 0: off
 outside_margin_m: 0.30    # ... that far outside it [m]
-outward_bias: 1.0         # targets get this much cheaper per metre they lie from the start (the
+outward_bias: 0.5         # targets get this much cheaper per metre they lie from the start (the
                           # grid's centre) [m/m]: the exit is on the maze's boundary, far from the
-                          # start (the graph explorer's outward_bias, docs/solving.md); at 1 a
-                          # target straight out from the start costs no more than where the robot
-                          # stands; 0.5 (session 5): 3 +- 2 % slower with door_cost_m 1; 0: off
+                          # start (the graph explorer's outward_bias, docs/solving.md); 0: off.
+                          # 1 was quicker (two seeds: median 2.10, p90 4.44 against 2.19, 5.05)
+                          # but its paths met a turn the safety guard let into a wall at 5 %
+                          # drift (gen_maze_99 seed 1): 0.5 until the guard is fixed
 start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
 path_step_m: 0.20         # path points are about this far apart [m]
 avoid_m: 0.5              # a goal the robot got stuck on keeps frontiers this near out of the plan [m]
