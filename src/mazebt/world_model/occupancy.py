@@ -131,13 +131,17 @@ class OccupancyGrid:
         out[lo > self.config.occupied_above] = OCCUPIED
         return out
 
+    def cells_of(self, x, y) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`cell_of` for arrays of map points: ``(iy, ix, inside)``, ``inside`` the
+        points on the grid."""
+        ix = np.floor((np.asarray(x, dtype=float) - self.origin[0]) / self.cell_m).astype(np.intp)
+        iy = np.floor((np.asarray(y, dtype=float) - self.origin[1]) / self.cell_m).astype(np.intp)
+        return iy, ix, (ix >= 0) & (iy >= 0) & (ix < self.n) & (iy < self.n)
+
     def all_free(self, x: np.ndarray, y: np.ndarray) -> bool:
         """Whether every map point (x, y) lies in a FREE cell (False if one is off the grid)."""
-        ix = np.floor((np.asarray(x) - self.origin[0]) / self.cell_m).astype(np.intp)
-        iy = np.floor((np.asarray(y) - self.origin[1]) / self.cell_m).astype(np.intp)
-        if ix.size == 0:
-            return True
-        if ix.min() < 0 or iy.min() < 0 or ix.max() >= self.n or iy.max() >= self.n:
+        iy, ix, inside = self.cells_of(x, y)
+        if not inside.all():
             return False
         return bool(np.all(self.log_odds[iy, ix] < self.config.free_below))
 
@@ -160,10 +164,8 @@ class OccupancyGrid:
         k = np.where(through, k, 1)
         for j in (-1, 0, 1):
             through &= r[k + j] >= dist + self.cell_m
-        ix = np.floor((np.asarray(x)[through] - self.origin[0]) / self.cell_m).astype(np.intp)
-        iy = np.floor((np.asarray(y)[through] - self.origin[1]) / self.cell_m).astype(np.intp)
-        ok = (ix >= 0) & (iy >= 0) & (ix < self.n) & (iy < self.n)
-        flat = np.unique(iy[ok] * self.n + ix[ok])
+        iy, ix, inside = self.cells_of(np.asarray(x)[through], np.asarray(y)[through])
+        flat = np.unique(iy[inside] * self.n + ix[inside])
         lo = self.log_odds.reshape(-1)
         free = self.config.free_below + self.config.l_free
         changed = flat[lo[flat] > free]
