@@ -136,3 +136,53 @@ def test_no_headway_along_the_path_fails_even_while_the_base_moves():
         assert tick(leaf) == Status.RUNNING
     w.put(time=3.1)
     assert tick(leaf) == Status.FAILURE and w.c.command == STOP
+
+
+def _box_seen_through_gap(unseen_wall: bool = False, corner: bool = False):
+    """The box of ``_box_with_gap`` with the outside seen through its gap (free cells beyond
+    it); ``unseen_wall``: the north wall west of the gap never marked (seen edge-on);
+    ``corner``: the gap at the box's north-east corner instead (x 1.4..2.0)."""
+    g = grid(8.0)
+    paint(g, -2.0, -1.5, 2.0, 1.5, FREE_L)
+    paint(g, -2.05, -1.55, 2.05, -1.5, OCC_L)
+    paint(g, -2.05, -1.55, -2.0, 1.55, OCC_L)
+    if corner:
+        paint(g, -2.05, 1.5, 1.4, 1.55, OCC_L)
+        paint(g, 2.0, -1.55, 2.05, 1.3, OCC_L)         # its top never marked
+        paint(g, 1.4, 1.5, 2.0, 2.3, FREE_L)          # seen out through the gap
+        paint(g, 2.0, 1.55, 2.6, 2.3, FREE_L)         # and on past the corner, outside
+        return g
+    if not unseen_wall:
+        paint(g, -2.05, 1.5, 0.3, 1.55, OCC_L)
+    else:
+        paint(g, -2.05, 1.5, -1.0, 1.55, OCC_L)       # -1.0..0.3 stays unknown
+    paint(g, 0.9, 1.5, 2.05, 1.55, OCC_L)
+    paint(g, 2.0, -1.55, 2.05, 1.55, OCC_L)
+    paint(g, 0.3, 1.5, 0.9, 2.3, FREE_L)              # the fan of beams out through the gap
+    return g
+
+
+def test_a_wall_never_marked_beside_the_gap_does_not_widen_it():
+    # Only the cells seen through count: the unknown stretch of wall west of the gap (a
+    # band without walls there made the old run 1.3 m longer and its middle 0.65 m off).
+    for unseen in (False, True):
+        path = square_exit_path(_box_seen_through_gap(unseen_wall=unseen), (0.6, 1.52),
+                                in_m=0.5, out_m=0.55)
+        assert abs(path[0, 0] - 0.6) < 0.06 and abs(path[1, 0] - 0.6) < 0.06
+        assert abs(path[0, 1] - 1.03) < 0.06 and abs(path[1, 1] - 2.08) < 0.06
+
+
+def test_a_gap_in_the_corner_ends_at_the_corner():
+    path = square_exit_path(_box_seen_through_gap(corner=True), (1.7, 1.52), in_m=0.5,
+                            out_m=0.55)
+    assert abs(path[0, 0] - 1.7) < 0.06 and path[1, 1] > path[0, 1] + 1.0
+
+
+def test_a_mouth_framed_inside_the_box_still_finds_the_side_seen_through():
+    # The mouth (two framing returns) 0.45 m inside the north wall and nearer the west side
+    # of a narrower box: the seen-through run decides the side, not the nearest box side.
+    g = _box_seen_through_gap()
+    paint(g, -2.05, -1.55, 0.0, 1.55, FREE_L)
+    paint(g, 0.0, -1.55, 0.05, 1.55, OCC_L)           # the west side is now x = 0
+    path = square_exit_path(g, (0.35, 1.05), in_m=0.5, out_m=0.55)
+    assert abs(path[0, 0] - 0.6) < 0.06 and path[1, 1] > 2.0

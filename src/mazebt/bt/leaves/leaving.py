@@ -24,30 +24,56 @@ from mazebt.bt.registry import register
 from mazebt.motion.path import follow_path
 from mazebt.robot.messages import STOP
 from mazebt.solving.frontier import plan_to
-from mazebt.world_model.occupancy import OCCUPIED
+from mazebt.runs import true_runs
+from mazebt.world_model.occupancy import FREE, OCCUPIED
 
 # The outward normals of the bounding box's sides: east, north, west, south.
 _SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
 
 
 def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float,
-                     max_gap_m: float = 2.0) -> np.ndarray | None:
+                     max_gap_m: float = 2.0, min_gap_m: float = 0.3,
+                     seen_reach_m: float = 1.5) -> np.ndarray | None:
     """Two map points: ``in_m`` inside the gap's middle and ``out_m`` outside, square to the side
-    of the walls' bounding box nearest ``mouth`` (None without walls).
+    of the walls' bounding box the gap is in (None without walls).
 
-    The gap's middle is the middle of the run of cells without walls, along that side's wall
-    line, that holds the mouth or is nearest it (at most ``max_gap_m`` either way).
+    The gap is first looked for where the laser has seen through the outline: along each side's
+    wall line (the outermost occupied cells), the runs of cells that are free and whose two
+    cells beyond are free too. Along a wall, the cells beyond are unknown or walls even where
+    the wall itself was never marked (seen edge-on), so a stretch of unseen wall beside the gap
+    no longer widens it, and a gap in a corner does not run on past the box. The run of at
+    least ``min_gap_m`` nearest ``mouth`` (within ``seen_reach_m``) is the gap. Without one (the
+    outside not yet seen), the gap is the run of cells without walls, along the side nearest
+    ``mouth``, that holds the mouth or is nearest it (at most ``max_gap_m`` either way).
     """
     win = grid.window(margin=0)
     if win is None:
         return None
-    occ = grid.classes(win) == OCCUPIED
+    cls = grid.classes(win)
+    occ = cls == OCCUPIED
     if not occ.any():
         return None
     h = grid.cell_m
     rows, cols = np.nonzero(occ.any(axis=1))[0], np.nonzero(occ.any(axis=0))[0]
     x0 = grid.origin[0] + win[2] * h
     y0 = grid.origin[1] + win[0] * h
+    box = (int(rows[0]), int(rows[-1]), int(cols[0]), int(cols[-1]))
+    seen = _seen_through(cls, box, min_gap_m / h)
+    best = None
+    for side, line_i, lo, hi in seen:
+        along = (lo + hi) / 2.0     # in cells, along the side
+        if side in (1, 3):
+            px, py = x0 + along * h, y0 + (line_i + 0.5) * h
+        else:
+            px, py = x0 + (line_i + 0.5) * h, y0 + along * h
+        d = math.hypot(px - mouth[0], py - mouth[1])
+        if d <= seen_reach_m and (best is None or d < best[0]):
+            best = (d, side, px, py)
+    if best is not None:
+        _, side, px, py = best
+        n = np.array(_SIDES[side])
+        base = np.array([px, py])
+        return np.vstack([base - in_m * n, base + out_m * n])
     # The wall lines: the centres of the outermost occupied cells.
     east, west = x0 + (cols[-1] + 0.5) * h, x0 + (cols[0] + 0.5) * h
     north, south = y0 + (rows[-1] + 0.5) * h, y0 + (rows[0] + 0.5) * h
@@ -86,6 +112,32 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     base = np.array([mid, line]) if along_x else np.array([line, mid])
     n = np.array([nx, ny])
     return np.vstack([base - in_m * n, base + out_m * n])
+
+
+def _seen_through(cls: np.ndarray, box: tuple[int, int, int, int], min_cells: float
+                  ) -> list[tuple[int, int, float, float]]:
+    """Runs of the box's wall lines the laser has seen through: ``(side, line index, lo, hi)``,
+    ``lo``/``hi`` the run's ends along the side in cells (``hi`` exclusive) of ``cls``."""
+    r0, r1, c0, c1 = box
+    ny, nx = cls.shape
+    out = []
+    # side -> (the line's index, the step outward, whether the line is a row)
+    for side, line_i, step, is_row in ((0, c1, 1, False), (1, r1, 1, True), (2, c0, -1, False),
+                                       (3, r0, -1, True)):
+        size = ny if is_row else nx
+        if not 0 <= line_i + 2 * step < size:
+            continue                # nothing beyond the line was ever touched
+        lo_a, hi_a = (c0, c1 + 1) if is_row else (r0, r1 + 1)
+        through = np.ones(hi_a - lo_a, dtype=bool)
+        for k in range(3):
+            i = line_i + k * step
+            cells = cls[i, lo_a:hi_a] if is_row else cls[lo_a:hi_a, i]
+            through &= cells == FREE
+        starts, stops = true_runs(through)
+        for a, b in zip(starts.tolist(), stops.tolist()):
+            if b - a >= min_cells:
+                out.append((side, line_i, float(lo_a + a), float(lo_a + b)))
+    return out
 
 
 @register
