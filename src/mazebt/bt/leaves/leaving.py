@@ -42,8 +42,9 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     cells beyond are free too. Along a wall, the cells beyond are unknown or walls even where
     the wall itself was never marked (seen edge-on), so a stretch of unseen wall beside the gap
     no longer widens it, and a gap in a corner does not run on past the box. The run of at
-    least ``min_gap_m`` nearest ``mouth`` (within ``seen_reach_m``) is the gap. Without one (the
-    outside not yet seen), the gap is the run of cells without walls, along the side nearest
+    least ``min_gap_m`` nearest ``mouth`` (within ``seen_reach_m``) is the gap; its middle is the
+    mouth's place along the side when that falls in the run, else the run's middle. Without one
+    (the outside not yet seen), the gap is the run of cells without walls, along the side nearest
     ``mouth``, that holds the mouth or is nearest it (at most ``max_gap_m`` either way).
     """
     win = grid.window(margin=0)
@@ -61,7 +62,11 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     seen = _seen_through(cls, box, min_gap_m / h)
     best = None
     for side, line_i, lo, hi in seen:
-        along = (lo + hi) / 2.0     # in cells, along the side
+        # Along the side the mouth (the two framing returns' midpoint) is exact when both wall
+        # ends are in view, and the run seen through may be only part of the gap: the mouth
+        # decides when it falls in the run, else the run's middle.
+        c0, m = (x0, mouth[0]) if side in (1, 3) else (y0, mouth[1])
+        along = (m - c0) / h if lo - 1 <= (m - c0) / h <= hi + 1 else (lo + hi) / 2.0
         if side in (1, 3):
             px, py = x0 + along * h, y0 + (line_i + 0.5) * h
         else:
