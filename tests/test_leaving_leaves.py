@@ -191,3 +191,17 @@ def test_a_mouth_framed_inside_the_box_still_finds_the_side_seen_through():
 def test_a_mouth_beside_the_run_seen_through_takes_the_run_middle():
     path = square_exit_path(_box_seen_through_gap(), (1.2, 1.52), in_m=0.5, out_m=0.55)
     assert abs(path[0, 0] - 0.6) < 0.06 and abs(path[1, 1] - 2.08) < 0.06
+
+
+def test_in_a_narrow_way_to_the_gap_it_goes_short_side_first():
+    # A 0.5 m corridor up to the gap: facing along it, the 0.4 m wide front would leave 5 cm a
+    # side, so the leaf passes the planned clearance and the follower turns across the way.
+    g = _box_seen_through_gap()
+    paint(g, 0.3, -1.0, 0.35, 1.5, OCC_L)
+    paint(g, 0.85, -1.0, 0.9, 1.5, OCC_L)
+    pose = (0.6, 0.2, math.pi / 2)
+    w = World(g, pose)
+    w.put(perception=_seen_gap(pose, (0.6, 1.52)))
+    leaf = HeadOutSquare()
+    assert tick(leaf) == Status.RUNNING
+    assert abs(w.c.command.omega) > 0.5       # turning across the corridor

@@ -3,10 +3,10 @@
 The exit is an area just outside a gap in the maze's outline, about as deep as a metre and as
 wide as the gap. A robot that drives at the gap's mouth from the side crosses the area's corner
 diagonally and is never wholly inside it; the runs that did that wandered outside for minutes.
-The outline's walls run along the map axes, so ``head_out_square`` takes the side of the bounding
-box of the walls seen (the occupied cells of the occupancy grid) that is nearest the gap as the
-outline there, and drives a path that meets the gap at its middle square to that side and ends
-``out_m`` beyond it.
+The outline's walls run along the map axes, so ``head_out_square`` takes the sides of the
+bounding box of the walls seen (the occupied cells of the occupancy grid) as the outline, finds
+the gap where the laser has seen through one of them, and drives a path that meets the gap at
+its middle square to that side and ends ``out_m`` beyond it.
 """
 
 from __future__ import annotations
@@ -190,6 +190,7 @@ class HeadOutSquare(Leaf):
 
     def initialise(self) -> None:
         self._path: np.ndarray | None = None
+        self._clearance: np.ndarray | None = None
         self._progress = Stillness(0.05, 0.1)
         self._arrived: float | None = None
         self._least: tuple[float, float] | None = None     # (least path left [m], when)
@@ -208,6 +209,11 @@ class HeadOutSquare(Leaf):
         there = plan_to(grid, pose[:2], tuple(path[0]))
         lead = np.asarray(pose[:2])[None, :] if there is None else there.path
         self._path = np.vstack([lead, path])
+        # The planned clearance lets the follower go short side first where the way is narrow
+        # (without it the 0.4 m wide front met a 0.6 m corridor to the gap, and the guard held
+        # it there for 8 s: gen_maze_13); the gap is taken to be as wide as the way into it.
+        self._clearance = None if there is None or len(there.clearance) == 0 else \
+            np.append(there.clearance, [there.clearance[-1]] * 2)
         self._progress.restart(self.get("time", 0.0), pose)
 
     def update(self) -> Status:
@@ -222,8 +228,10 @@ class HeadOutSquare(Leaf):
             return Status.FAILURE
         still = self._progress.update(now, pose)
         params = dataclasses.replace(motion.path, speed=min(motion.path.speed, self.p.speed))
+        fp = robot.footprint
         cmd, left = follow_path(pose, self._path, params, robot.limits.v_max,
-                                robot.limits.omega_max, robot.gains.get("k_z", 1.0))
+                                robot.limits.omega_max, robot.gains.get("k_z", 1.0),
+                                self._clearance, (fp.length / 2, fp.width / 2))
         if self._least is None or left < self._least[0] - 0.05:
             self._least = (left, now)
         no_gain = now - self._least[1] >= self.p.gain_s
