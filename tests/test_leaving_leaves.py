@@ -179,13 +179,16 @@ def test_a_gap_in_the_corner_ends_at_the_corner():
 
 
 def test_a_mouth_framed_inside_the_box_still_finds_the_side_seen_through():
-    # The mouth (two framing returns) 0.45 m inside the north wall and nearer the west side
+    # The mouth (two framing returns) 0.55 m inside the north wall and nearer the west side
     # of a narrower box: the seen-through run decides the side, the mouth the place along it.
     g = _box_seen_through_gap()
     paint(g, -2.05, -1.55, 0.0, 1.55, FREE_L)
     paint(g, 0.0, -1.55, 0.05, 1.55, OCC_L)           # the west side is now x = 0
-    path = square_exit_path(g, (0.4, 1.05), in_m=0.5, out_m=0.55)
-    assert abs(path[0, 0] - 0.4) < 0.03 and abs(path[1, 0] - 0.4) < 0.03 and path[1, 1] > 2.0
+    path = square_exit_path(g, (0.5, 0.95), in_m=0.5, out_m=0.55)
+    assert abs(path[0, 0] - 0.5) < 0.03 and abs(path[1, 0] - 0.5) < 0.03 and path[1, 1] > 2.0
+    # a mouth at the run's very end (one wall end framing it) gives way to the run's middle
+    path = square_exit_path(g, (0.35, 0.95), in_m=0.5, out_m=0.55)
+    assert abs(path[0, 0] - 0.6) < 0.06 and path[1, 1] > 2.0
 
 
 def test_a_mouth_beside_the_run_seen_through_takes_the_run_middle():

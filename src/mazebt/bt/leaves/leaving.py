@@ -33,7 +33,7 @@ _SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
 
 def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float,
                      max_gap_m: float = 2.0, min_gap_m: float = 0.3,
-                     seen_reach_m: float = 1.5) -> np.ndarray | None:
+                     seen_reach_m: float = 1.5, mouth_inset_m: float = 0.2) -> np.ndarray | None:
     """Two map points: ``in_m`` inside the gap's middle and ``out_m`` outside, square to the side
     of the walls' bounding box the gap is in (None without walls).
 
@@ -43,7 +43,8 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     the wall itself was never marked (seen edge-on), so a stretch of unseen wall beside the gap
     no longer widens it, and a gap in a corner does not run on past the box. The run of at
     least ``min_gap_m`` nearest ``mouth`` (within ``seen_reach_m``) is the gap; its middle is the
-    mouth's place along the side when that falls in the run, else the run's middle. Without one
+    mouth's place along the side when that lies ``mouth_inset_m`` or more inside the run, else
+    the run's middle. Without one
     (the outside not yet seen), the gap is the run of cells without walls, along the side nearest
     ``mouth``, that holds the mouth or is nearest it (at most ``max_gap_m`` either way).
     """
@@ -64,9 +65,11 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     for side, line_i, lo, hi in seen:
         # Along the side the mouth (the two framing returns' midpoint) is exact when both wall
         # ends are in view, and the run seen through may be only part of the gap: the mouth
-        # decides when it falls in the run, else the run's middle.
+        # decides when it lies well inside the run (framed by one wall end and a return beyond
+        # the gap it sits at the run's end: gen_maze_90), else the run's middle.
         c0, m = (x0, mouth[0]) if side in (1, 3) else (y0, mouth[1])
-        along = (m - c0) / h if lo - 1 <= (m - c0) / h <= hi + 1 else (lo + hi) / 2.0
+        inner = mouth_inset_m / h
+        along = (m - c0) / h if lo + inner <= (m - c0) / h <= hi - inner else (lo + hi) / 2.0
         if side in (1, 3):
             px, py = x0 + along * h, y0 + (line_i + 0.5) * h
         else:
