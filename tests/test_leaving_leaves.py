@@ -184,8 +184,8 @@ def test_a_mouth_framed_inside_the_box_still_finds_the_side_seen_through():
     g = _box_seen_through_gap()
     paint(g, -2.05, -1.55, 0.0, 1.55, FREE_L)
     paint(g, 0.0, -1.55, 0.05, 1.55, OCC_L)           # the west side is now x = 0
-    path = square_exit_path(g, (0.5, 0.95), in_m=0.5, out_m=0.55)
-    assert abs(path[0, 0] - 0.5) < 0.03 and abs(path[1, 0] - 0.5) < 0.03 and path[1, 1] > 2.0
+    path = square_exit_path(g, (0.53, 0.95), in_m=0.5, out_m=0.55)
+    assert abs(path[0, 0] - 0.53) < 0.03 and abs(path[1, 0] - 0.53) < 0.03 and path[1, 1] > 2.0
     # a mouth at the run's very end (one wall end framing it) gives way to the run's middle
     path = square_exit_path(g, (0.35, 0.95), in_m=0.5, out_m=0.55)
     assert abs(path[0, 0] - 0.6) < 0.06 and path[1, 1] > 2.0
