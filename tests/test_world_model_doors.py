@@ -151,3 +151,48 @@ def test_a_weak_door_candidate_is_retired_when_the_dead_end_is_seen_better():
     assert m.graph.opening(weak, D.E).state is S.DEAD_END
     m._add_door(2.0, 0.0, D.E, weak=True)             # a plain one is known there
     assert len(m.graph.nodes) == 2
+
+
+def _with_candidate(front: float = 1.8, ticks: int = 30) -> WorldModel:
+    wm = _model()
+    scan = scan_corridor(1.0, front=front)
+    for k in range(ticks):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+    return wm
+
+
+def test_a_candidate_within_reach_of_a_request_becomes_weak():
+    # The end wall 1.8 m ahead is beyond reach of a request from here (0.9 m): nothing changes;
+    # asked 1.0 m from it, it is no closed door (a request opens any door in reach): weak.
+    wm = _with_candidate()
+    (node, _), = _doors(wm)
+    wm.note_door_request()
+    assert node not in wm.weak_doors
+    wm.update(perception(), Odometry(1.0, 0.0, 0.0, 3.1), scan_corridor(1.0, front=0.8))
+    wm.note_door_request()
+    assert node in wm.weak_doors and wm.bb.weak_doors == wm.weak_doors
+
+
+def _asked_at_start(ask: bool, **changes) -> WorldModel:
+    """Standing 0.8 m before a dead end's end wall, asking (or not) before any candidate."""
+    wm = _model(**changes)
+    scan = scan_corridor(1.0, front=0.8)
+    wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.0), scan)
+    if ask:
+        wm.note_door_request()
+    for k in range(1, 30):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan)
+    return wm
+
+
+def test_a_candidate_found_where_the_robot_asked_already_is_weak_from_the_start():
+    plain = _asked_at_start(False)
+    assert [n for n, _ in _doors(plain) if n not in plain.weak_doors]     # a plain candidate
+    asked = _asked_at_start(True)
+    assert _doors(asked) and all(n in asked.weak_doors for n, _ in _doors(asked))
+
+
+def test_asking_covers_nothing_when_switched_off():
+    off = _asked_at_start(True, door_asked_reach_m=0.0)
+    plain = _asked_at_start(False)
+    assert off.weak_doors == plain.weak_doors and len(_doors(off)) == len(_doors(plain))
