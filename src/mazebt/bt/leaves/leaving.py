@@ -44,9 +44,9 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     no longer widens it, and a gap in a corner does not run on past the box. The run of at
     least ``min_gap_m`` nearest ``mouth`` (within ``seen_reach_m``) is the gap; its middle is the
     mouth's place along the side when that lies ``mouth_inset_m`` or more inside the run, else
-    the run's middle. Without one
-    (the outside not yet seen), the gap is the run of cells without walls, along the side nearest
-    ``mouth``, that holds the mouth or is nearest it (at most ``max_gap_m`` either way).
+    the run's middle. Without one (the outside not yet seen), the gap is the run of cells
+    without walls, along the side nearest ``mouth``, that holds the mouth or is nearest it (at
+    most ``max_gap_m`` either way).
     """
     win = grid.window(margin=0)
     if win is None:
