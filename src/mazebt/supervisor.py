@@ -80,8 +80,7 @@ class Supervisor:
         motion_config: motion-skill parameters (default: the packaged motion.yaml).
         world_model: optional :class:`~mazebt.world_model.model.WorldModel` (anything with
             ``update(perception, odometry, scan)``), called in the coordinate step; it publishes the
-            pose estimate, the junction graph and the occupancy grid. If it has
-            ``note_door_request()``, that is called as each door request is sent.
+            pose estimate, the junction graph and the occupancy grid.
         snapshot: render a tree snapshot (text) whenever the active behaviour changes.
 
     Raises:
@@ -155,9 +154,8 @@ class Supervisor:
             self.robot.send_open_door_request()
             self.log.door_requests += 1
             bb.door_request = False
-            noted = getattr(self.world_model, "note_door_request", None)
-            if noted is not None:
-                noted()     # the place asked from: no closed door is in reach of it
+            if self.world_model is not None:
+                self.world_model.note_door_request()
         t5 = time.perf_counter()
         active, feedback = self._record_changes()
         ms = {"io": (t1 - t0) * 1e3, "vision": (t2 - t1) * 1e3, "world_model": (t3 - t2) * 1e3,
