@@ -357,22 +357,3 @@ def test_mazebt_run_with_a_negative_seed_exits_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "seed" in err and "Traceback" not in err
     assert not (tmp_path / "o").exists()
-
-
-def test_the_maze_tree_asks_once_at_the_start_and_a_door_in_reach_opens():
-    """Standing 0.6 m before a closed door at the start: the tree's first tick after standing
-    still sends the request (zero command), the door opens, and the robot drives through
-    without a door try of its own."""
-    world = parse_world({
-        "name": "door_at_start",
-        "robot": {"start": [1.0, 0.5, 0.0]},
-        "walls": [[[0, 0], [5, 0]], [[0, 1], [5, 1]], [[0, 0], [0, 1]]],
-        "doors": [{"id": "door1", "segment": [[1.6, 0], [1.6, 1]]}],
-        "exit": [[4, 0], [5.5, 0], [5.5, 1], [4, 1]],
-    })
-    sim = load_sim_config(overrides={"rules": {"time_limit_s": 60.0}})
-    result = harness.run(world, "maze", seed=0, sim_config=sim)
-    s = result.summary
-    first = next(t for t in result.log.ticks if t.door_request)
-    assert first.tick <= 2 and first.command.is_zero
-    assert s["outcome"] == "exit" and s["collisions"] == 0 and s["door_requests"] == 1

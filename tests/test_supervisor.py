@@ -367,20 +367,3 @@ def test_run_stops_the_base_when_a_tick_raises(exc):
         sup.run(max_ticks=10)
     assert robot.sent[:2] == [BaseReference(0.2, 0.0, 0.0)] * 2
     assert robot.sent[-1] == STOP
-
-
-def test_the_world_model_hears_of_each_door_request_as_it_is_sent():
-    events: list = []
-
-    class AskedWorldModel(FakeWorldModel):
-        def note_door_request(self) -> None:
-            self.events.append("note_door_request")
-
-    task = Recorder(events, BaseReference(), door_on=(1,))
-    sup, robot, _, _ = make(events, task=task, world_model=AskedWorldModel(events))
-    for _ in range(3):
-        sup.tick()
-        robot.wait(PERIOD)
-    assert events.count("note_door_request") == 1
-    i = events.index("send_open_door_request")
-    assert events[i + 1] == "note_door_request"

@@ -3,8 +3,7 @@
 # (junction_explorer.yaml, wall_follower.yaml, tremaux.yaml) are the baselines it is measured
 # against.
 description: >
-  Maze solving. The task and the safety guard run side by side. The task asks for a door once
-  at the start (standing still), then, by priority: leave
+  Maze solving. The task and the safety guard run side by side. The task, by priority: leave
   once outside the maze; head for a gap the laser sees out of the maze through; else explore:
   drive to the cheapest frontier of what the laser has seen (dead ends it has seen to the end
   leave none), or to a door candidate when that is cheaper, and there stand still, ask, wait
@@ -22,25 +21,6 @@ tree:
       params: {memory_m: 2.0, covered_turns: true}
 subtrees:
   maze_task:
-    sequence: {name: Task, memory: true}
-    children:
-      # Standing at the start, ask once: a door the whole robot is within 1.3 m of opens, and
-      # the dead ends within reach of where it asked are tried last (the start is often a
-      # door-sized dead end the robot came back to try: 20 of 63 wrong tries, seed 0).
-      - decorator: one_shot
-        name: AtTheStart
-        child:
-          sequence: {name: AskAtStart, memory: true}
-          children:
-            - leaf: stop
-              name: StandAtStart
-            - leaf: request_door
-              name: RingAtStart
-            - leaf: wait_ticks
-              name: SentAtStart
-              params: {ticks: 1}
-      - subtree: solve_maze
-  solve_maze:
     selector: {name: SolveMaze, memory: false}
     children:
       - sequence: {name: LeaveMaze, memory: false}

@@ -154,8 +154,6 @@ class Supervisor:
             self.robot.send_open_door_request()
             self.log.door_requests += 1
             bb.door_request = False
-            if self.world_model is not None:
-                self.world_model.note_door_request()
         t5 = time.perf_counter()
         active, feedback = self._record_changes()
         ms = {"io": (t1 - t0) * 1e3, "vision": (t2 - t1) * 1e3, "world_model": (t3 - t2) * 1e3,

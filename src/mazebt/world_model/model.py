@@ -60,7 +60,6 @@ class WorldModelConfig:
     door_side_seen: float
     door_wall_gap_m: float
     vision_doors_every: int
-    door_asked_reach_m: float
 
 
 def load_world_model_config(path: str | Path | None = None) -> WorldModelConfig:
@@ -79,8 +78,7 @@ def _load(path: Path) -> WorldModelConfig:
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
                                "occupancy_every", "door_merge_m", "door_search_every",
                                "door_search_radius_m", "door_search_full_every", "door_stand_m",
-                               "door_side_seen", "door_wall_gap_m", "vision_doors_every",
-                               "door_asked_reach_m"])
+                               "door_side_seen", "door_wall_gap_m", "vision_doors_every"])
     c.raise_if_any()
     for key in ("localisation", "occupancy"):
         if not isinstance(top[key], bool):
@@ -96,10 +94,9 @@ def _load(path: Path) -> WorldModelConfig:
     side = c.number(("door_side_seen",), top["door_side_seen"], minimum=0.0, maximum=1.0)
     gap = c.number(("door_wall_gap_m",), top["door_wall_gap_m"], minimum=0.0)
     vision_every = c.integer(("vision_doors_every",), top["vision_doors_every"], minimum=0)
-    asked = c.number(("door_asked_reach_m",), top["door_asked_reach_m"], minimum=0.0)
     c.raise_if_any()
     return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], occ_every, merge,
-                            every, radius, full, stand, side, gap, vision_every, asked)
+                            every, radius, full, stand, side, gap, vision_every)
 
 
 class WorldModel:
@@ -142,7 +139,6 @@ class WorldModel:
         self.bb.occupancy = None
         self.weak_doors: frozenset[str] = frozenset()
         self.bb.weak_doors = self.weak_doors
-        self._asked_at: list[tuple[float, float]] = []   # where door requests were sent from
 
     def update(self, perception: Perception, odometry: Odometry | None,
                scan: LaserScan | None = None) -> None:
@@ -263,47 +259,11 @@ class WorldModel:
                               facings=facings, weak=True):
             self._add_door(p.xy[0], p.xy[1], Direction.from_angle(p.facing_rad), p.weak)
 
-    def note_door_request(self) -> None:
-        """A door request was sent from the pose now: every door candidate whose end wall lay
-        within ``door_asked_reach_m`` of it is no closed door (a request opens any door the
-        whole robot is near), so it becomes a weak one, tried only when nothing else is left,
-        and so does any found there later. The supervisor calls this as it sends the request;
-        the tree asks once at the start, where the robot often stands in a door-sized dead end
-        (20 of 63 wrong tries at seed 0 stood there, most after driving back to it)."""
-        if self.pose is None or self.config.door_asked_reach_m <= 0.0:
-            return
-        self._asked_at.append((self.pose[0], self.pose[1]))
-        covered = {node for node in self.graph.nodes if node not in self.weak_doors
-                   and self._asked_near(node)}
-        if covered:
-            self.weak_doors = self.weak_doors | covered
-            self.bb.weak_doors = self.weak_doors
-
-    def _asked_near(self, node: str) -> bool:
-        """Whether a door request was sent within reach of untried door node ``node``."""
-        for facing, opening in self.graph.openings(node).items():
-            if opening.state is OpeningState.DOOR:
-                x, y = self.graph.position(node)
-                ux, uy = facing.unit
-                if self._asked_within(x + self.config.door_stand_m * ux,
-                                      y + self.config.door_stand_m * uy):
-                    return True
-        return False
-
-    def _asked_within(self, wx: float, wy: float) -> bool:
-        """Whether a request was sent from within ``door_asked_reach_m`` of the map point."""
-        r = self.config.door_asked_reach_m
-        return any(math.dist(q, (wx, wy)) <= r for q in self._asked_at)
-
     def _add_door(self, x: float, y: float, facing: Direction, weak: bool = False) -> None:
         """A door node (kind dead end, one DOOR opening) unless one is known there already.
 
         Weak candidates are kept apart: a plain one is matched against plain ones only (so
         it stands where it was found), and retires a weak one near it (marked a dead end)."""
-        ux, uy = facing.unit
-        if self._asked_at and self._asked_within(x + self.config.door_stand_m * ux,
-                                                 y + self.config.door_stand_m * uy):
-            weak = True     # asked for a door within reach of it already: no closed door
         near = [node for node in self.graph.nodes
                 if facing in self.graph.openings(node)
                 and math.dist(self.graph.position(node), (x, y)) < self.config.door_merge_m]

@@ -17,10 +17,6 @@ door_stand_m: 0.40    # a door candidate's stand point is this far in front of i
 door_side_seen: 0.3   # of a grid pocket's side wall, this share must be seen occupied (vision.yaml's
                       # door.wall_seen_fraction is the share that must not be seen free)
 door_wall_gap_m: 0.15 # a pocket's end wall may be unknown this far (a door seen once, from afar) [m]
-door_asked_reach_m: 0.9  # a candidate whose end wall's middle lay this close to the robot when it
-                      # asked for a door is no closed door (a request opens any door the whole
-                      # robot is within 1.3 m of; 0.9 leaves the body's half diagonal and 0.18 m
-                      # for the pose and the map): it is tried last, as a weak one; 0: off
 vision_doors_every: 5  # every n-th scan, vision's door candidate ahead also becomes a door
                       # node (0: only the grid's pockets do). Reading it runs vision's junction
                       # analysis (0.35 ms). Never: 197 of 200 generated exits (two seeds) against
