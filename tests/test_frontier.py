@@ -277,3 +277,19 @@ def test_a_frontier_farther_from_the_start_is_preferred_by_the_outward_bias():
     assert plan(g, (0.5, 0.0), math.pi / 2, config=cfg).target.xy[0] > 2.5   # 2.5 - 1.5 m
     off = dataclasses.replace(cfg, outward_bias=0.0)
     assert plan(g, (0.5, 0.0), math.pi / 2, config=off).target.xy[0] < -1.0  # 2.0 m
+
+
+def test_the_way_to_a_frontier_seen_out_through_the_exit_goes_on_beyond_the_outline():
+    # A corridor along x whose walls end at x = 3 (the outline); free space the laser saw out
+    # through the exit just beyond it (to x = 3.45). The path ends 0.55 m beyond the outline.
+    g = grid()
+    corridor_x(g, -2.0, 3.0, 0.0, 1.0)
+    paint(g, 3.0, -0.5, 3.45, 0.5, FREE_L)
+    p = plan(g, (2.0, 0.0), 0.0)
+    assert p.target.outside
+    assert p.path[-1][0] == pytest.approx(3.0 + 0.55, abs=0.1)
+    assert abs(p.path[-1][1] - p.target.xy[1]) < 1e-9       # straight out from the frontier
+    assert len(p.clearance) == len(p.path)
+    off = dataclasses.replace(load_frontier_config(), outside_out_m=0.0)
+    assert plan(g, (2.0, 0.0), 0.0, config=off).path[-1][0] < 3.5
+

@@ -68,6 +68,8 @@ class FrontierConfig:
     near_side_cost_m: float
     outside_bonus_m: float
     outside_margin_m: float
+    outside_out_m: float
+    outside_reach_m: float
     outward_bias: float
     start_search_m: float
     path_step_m: float
@@ -77,7 +79,8 @@ class FrontierConfig:
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
             "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
-            "outside_margin_m", "outward_bias", "start_search_m", "path_step_m", "avoid_m")
+            "outside_margin_m", "outside_out_m", "outside_reach_m", "outward_bias",
+            "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -130,6 +133,8 @@ class Target:
         cost_m: its score (path cost plus the terms above) [m].
         door: the door site when ``kind == "door"``.
         cells: size of the frontier group (0 for a door).
+        outside: a frontier group reaching out of the box of the occupied cells (seen through
+            the exit).
     """
 
     kind: str
@@ -137,6 +142,7 @@ class Target:
     cost_m: float
     door: DoorSite | None = None
     cells: int = 0
+    outside: bool = False
 
 
 @dataclass(frozen=True)
@@ -255,7 +261,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 score -= cfg.keep_goal_m
             if lab in outside:
                 score -= cfg.outside_bonus_m
-            candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab])), cell))
+            candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab]),
+                                              outside=lab in outside), cell))
     for door in doors:
         if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
             continue
@@ -277,6 +284,13 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     if target.kind == "door":
         path = np.vstack([path, np.asarray(target.xy)[None, :]])
         clear = np.append(clear, clear[-1])
+    elif target.outside and cfg.outside_out_m > 0:
+        # The frontier seen out through the exit: the way on ends beyond the outline, not at
+        # the frontier (a robot stopped there, half out, gave it up: gen_maze_69, 51, 39).
+        out = _out_point(cls, lat, target.xy, cfg.outside_out_m, cfg.outside_reach_m)
+        if out is not None:
+            path = np.vstack([path, np.asarray(out)[None, :]])
+            clear = np.append(clear, clear[-1])
     length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
     return Plan(target, path, length, clear)
 
@@ -431,6 +445,31 @@ def _labels_outside(labels: np.ndarray, cls: np.ndarray, margin: int) -> set[int
     found = np.concatenate([labels[:max(r0, 0)].ravel(), labels[r1 + 1:].ravel(),
                             labels[:, :max(c0, 0)].ravel(), labels[:, c1 + 1:].ravel()])
     return set(int(v) for v in np.unique(found[found > 0]))
+
+
+def _out_point(cls: np.ndarray, lat: _Lattice, xy, out_m: float, reach_m: float):
+    """The point ``out_m`` beyond the side of the occupied cells' box that ``xy`` lies farthest
+    out of (or nearest inside, by at most ``reach_m``), straight out from ``xy``; None when
+    ``xy`` is deeper inside or already that far out, or an occupied cell lies on the way."""
+    occ = cls == OCCUPIED
+    rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
+    if rows.size == 0:
+        return None
+    h = lat.h
+    east, west = lat.x0 + (cols[-1] + 0.5) * h, lat.x0 + (cols[0] + 0.5) * h
+    north, south = lat.y0 + (rows[-1] + 0.5) * h, lat.y0 + (rows[0] + 0.5) * h
+    x, y = xy
+    beyond = (x - east, y - north, west - x, south - y)
+    side = int(np.argmax(beyond))
+    if beyond[side] < -reach_m or beyond[side] >= out_m:
+        return None
+    out = ((east + out_m, y), (x, north + out_m), (west - out_m, y), (x, south - out_m))[side]
+    n = max(2, int(math.ceil(math.dist(xy, out) / (0.5 * h))) + 1)
+    for px, py in zip(np.linspace(x, out[0], n), np.linspace(y, out[1], n)):
+        iy, ix = lat.cell(px, py)
+        if 0 <= iy < lat.rows and 0 <= ix < lat.cols and cls[iy, ix] == OCCUPIED:
+            return None
+    return (float(out[0]), float(out[1]))
 
 
 def _nearest_reached(dist: np.ndarray, lat: _Lattice, xy, radius: int) -> int | None:

@@ -28,6 +28,11 @@ outside_bonus_m: 10.0     # a frontier group reaching outside the box of the occ
                           # this much less [m]: free space beyond every wall seen was seen through
                           # the exit (occupancy.yaml no_return_run); 0: off
 outside_margin_m: 0.30    # ... that far outside it [m]
+outside_out_m: 0.55       # the path to such a group's frontier goes on straight out, to this far
+                          # beyond the box's side nearest it: stopped at the frontier, half out
+                          # of the maze, the robot gave the goal up and went back in (gen_maze_69,
+                          # 51, 39 at a5b997d: 20 to 30 m more each) [m]; 0: off
+outside_reach_m: 0.50     # ... when the frontier lies at most this far inside that side [m]
 outward_bias: 0.5         # targets get this much cheaper per metre they lie from the start (the
                           # grid's centre) [m/m]: the exit is on the maze's boundary, far from the
                           # start (the graph explorer's outward_bias, docs/solving.md); 0: off.

@@ -123,6 +123,11 @@ class HeadOutSquare(Leaf):
               minimum=0.0),
         Param("settle_s", float, 2.0, "standing at the end this long without the run ending: "
               "FAILURE [s]", minimum=0.0),
+        Param("max_detour_m", float, 3.0, "the way round the walls to the gap longer than the "
+              "straight line by more than this: FAILURE, retried after detour_retry_s (the map "
+              "near the gap not yet seen: gen_maze_82 drove 10 m of a 14.7 m way round away "
+              "from a gap 1.5 m off) [m]", minimum=0.0),
+        Param("detour_retry_s", float, 1.0, "... exploring meanwhile [s]", minimum=0.0),
     )
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
@@ -149,6 +154,10 @@ class HeadOutSquare(Leaf):
         # square through: projected straight onto the square part, the carrot would cut the
         # corner at the gap's edge.
         there = plan_to(grid, pose[:2], tuple(path[0]))
+        if there is not None and there.length_m > \
+                math.dist(pose[:2], path[0]) + self.p.max_detour_m:
+            self._held_until = self.get("time", 0.0) + self.p.detour_retry_s
+            return
         lead = np.asarray(pose[:2])[None, :] if there is None else there.path
         self._path = np.vstack([lead, path])
         self._progress.restart(self.get("time", 0.0), pose)
@@ -157,7 +166,8 @@ class HeadOutSquare(Leaf):
         pose, robot, motion = self.get("pose"), self.get("robot_config"), self.get("motion_config")
         now = self.get("time", 0.0)
         if now < self._held_until:
-            self.feedback_message = "held on the way out lately: exploring moves the robot first"
+            self.feedback_message = "held on the way out lately, or the way to the gap is a " \
+                                    "long way round: exploring moves the robot first"
             return Status.FAILURE
         if self._path is None or pose is None or robot is None or motion is None:
             self.set("command", STOP)
