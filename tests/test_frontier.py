@@ -293,28 +293,3 @@ def test_the_way_to_a_frontier_seen_out_through_the_exit_goes_on_beyond_the_outl
     off = dataclasses.replace(load_frontier_config(), outside_out_m=0.0)
     assert plan(g, (2.0, 0.0), 0.0, config=off).path[-1][0] < 3.5
 
-
-
-def test_a_small_unknown_pocket_with_known_cells_all_round_is_not_a_frontier():
-    # A closed corridor with a 0.4 x 0.4 m unknown pocket behind its north wall, walled round:
-    # no way on can hide there. A 1.2 x 0.6 m one is still worth a look (pocket_max_m2 0.25).
-    door = (DoorSite("n0", (1.6, 0.0), 0.0),)
-    g = _closed_corridor()
-    paint(g, 0.5, 0.5, 0.9, 0.6, FREE_L)               # a gap in the north wall, seen through
-    paint(g, 0.45, 0.6, 0.95, 1.05, OCC_L)             # the pocket's walls ...
-    paint(g, 0.5, 0.6, 0.9, 1.0, 0.0)                  # ... round its unknown inside
-    assert plan(g, (0.0, 0.0), 0.0, doors=door).target.kind == "door"
-    off = dataclasses.replace(load_frontier_config(), pocket_max_m2=0.0)
-    assert plan(g, (0.0, 0.0), 0.0, doors=door, config=off).target.kind == "frontier"
-    g = _closed_corridor()
-    paint(g, 0.2, 0.5, 1.4, 0.6, FREE_L)
-    paint(g, 0.15, 0.6, 1.45, 1.25, OCC_L)
-    paint(g, 0.2, 0.6, 1.4, 1.2, 0.0)
-    assert plan(g, (0.0, 0.0), 0.0, doors=door).target.kind == "frontier"
-
-
-def test_an_unknown_region_reaching_the_edge_of_what_was_seen_stays_a_frontier():
-    door = (DoorSite("n0", (1.6, 0.0), 0.0),)
-    g = _closed_corridor()
-    paint(g, 0.5, 0.5, 0.9, 0.6, FREE_L)               # the same gap, nothing walled behind it
-    assert plan(g, (0.0, 0.0), 0.0, doors=door).target.kind == "frontier"

@@ -58,7 +58,6 @@ class FrontierConfig:
     narrow_cost: float
     min_frontier_cells: int
     max_hole_cells: int
-    pocket_max_m2: float
     coarsen: int
     heading_cost_m: float
     keep_goal_m: float
@@ -81,7 +80,7 @@ _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
             "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
             "outside_margin_m", "outside_out_m", "outside_reach_m", "outward_bias",
-            "pocket_max_m2", "start_search_m", "path_step_m", "avoid_m")
+            "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -233,10 +232,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     def outward(xy) -> float:
         return -cfg.outward_bias * math.dist(xy, home)
 
-    unknown = cls == UNKNOWN
-    if cfg.pocket_max_m2 > 0:
-        unknown = _open_unknown(unknown, cfg.pocket_max_m2 / (lat.h * lat.h))
-    near_unknown = ndimage.binary_dilation(unknown, structure=_CROSS)
+    near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
     frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
     if frontier.any():
         labels, n = ndimage.label(frontier, structure=np.ones((3, 3), dtype=bool))
@@ -376,22 +372,6 @@ def _fill_holes(cls: np.ndarray, max_cells: int) -> None:
     for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
         small[edge] = False
     cls[small[labels]] = FREE
-
-
-def _open_unknown(unknown: np.ndarray, max_cells: float) -> np.ndarray:
-    """The unknown cells but the small enclosed pockets: 4-connected unknown regions of at most
-    ``max_cells`` that do not touch the lattice's edge. Known cells all round, such a pocket
-    holds no way on (a way on would go on into more unknown), only a shadow behind a wall end
-    or a dead end's corner: not worth a drive to look."""
-    labels, n = ndimage.label(unknown)
-    if n == 0:
-        return unknown
-    sizes = np.bincount(labels.ravel(), minlength=n + 1)
-    small = sizes <= max_cells
-    small[0] = False
-    for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
-        small[edge] = False
-    return unknown & ~small[labels]
 
 
 def _start_cell(lat: _Lattice, trav: np.ndarray, start, radius_m: float) -> int | None:

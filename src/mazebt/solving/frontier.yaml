@@ -10,9 +10,6 @@ min_frontier_cells: 1     # smaller frontier groups (grid cells) are not worth a
                           # every one (a corridor seen at a grazing angle may show only one)
 max_hole_cells: 12        # unknown islands up to this size (0.03 m^2) are gaps between beams;
                           # larger ones may be the shadow of a wall end, worth a look
-pocket_max_m2: 0.25       # an unknown region with known cells all round (not reaching the edge of
-                          # what was seen) and at most this big holds no way on: its frontier is
-                          # not worth a drive [m^2]; 0: off
 heading_cost_m: 1.0       # turning round to reach a frontier costs this much extra [m]
 keep_goal_m: 1.0          # the frontier already aimed at gets this bonus: no dithering [m]
 keep_goal_radius_m: 1.0   # ... every frontier group with a cell this near the last goal [m]
