@@ -306,8 +306,6 @@ def test_once_a_door_opened_the_other_candidates_wait_until_nothing_else_is_left
     w2 = World(_open_corridor(), graph=g)
     tick(Explore(door_cost_m=0.0))                 # a frontier left: it comes first
     assert w2.w.target.kind == "frontier"
-    g3 = _open_corridor()
-    paint(g3, 3.5, -0.55, 3.55, 0.55, OCC_L)       # a wall seen beyond: not the outline
-    w3 = World(g3, graph=g)
+    w3 = World(_open_corridor(), graph=g)
     tick(Explore(door_cost_m=0.0, one_door=False))
     assert w3.w.target.kind == "door"

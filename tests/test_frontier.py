@@ -23,11 +23,6 @@ def _closed_corridor():
     return g
 
 
-def _wall_beyond(g):
-    """A wall seen 1.5 m east of x = 2 (the maze goes on beyond a corridor end wall there)."""
-    paint(g, 3.5, -0.55, 3.55, 0.55, OCC_L)
-
-
 def test_drives_to_the_open_end_of_a_corridor():
     g = grid()
     corridor_x(g, -1.0, 2.0, 0.0, 1.0)
@@ -103,7 +98,6 @@ def test_a_door_competes_at_its_extra_cost():
     g = grid()
     corridor_x(g, -3.0, 2.0, 0.0, 1.0)
     paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)         # frontier 3 m west, door 1.6 m east
-    _wall_beyond(g)
     door = DoorSite("n0", (1.6, 0.0), 0.0)
     cfg = load_frontier_config()
     cheap = dataclasses.replace(cfg, door_cost_m=1.0)
@@ -118,7 +112,6 @@ def test_the_packaged_door_cost_tries_a_candidate_ahead_before_a_frontier_behind
     g = grid()
     corridor_x(g, -3.0, 2.0, 0.0, 1.0)
     paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)
-    _wall_beyond(g)
     door = DoorSite("n0", (1.6, 0.0), 0.0)
     cfg = load_frontier_config()
     assert cfg.door_cost_m == pytest.approx(1.0)
@@ -231,7 +224,6 @@ def test_the_door_already_aimed_at_is_kept_against_a_slightly_cheaper_frontier()
     g = grid()
     corridor_x(g, -2.0, 2.0, 0.0, 1.0)
     paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)           # closed east: a door candidate there
-    _wall_beyond(g)
     cfg = dataclasses.replace(load_frontier_config(), heading_cost_m=0.0, door_cost_m=0.6,
                               keep_goal_m=1.0)
     door = DoorSite("n0", (1.6, 0.0), 0.0)
@@ -301,18 +293,3 @@ def test_the_way_to_a_frontier_seen_out_through_the_exit_goes_on_beyond_the_outl
     off = dataclasses.replace(load_frontier_config(), outside_out_m=0.0)
     assert plan(g, (2.0, 0.0), 0.0, config=off).path[-1][0] < 3.5
 
-
-
-def test_a_door_candidate_facing_out_of_the_walls_seen_comes_after_a_frontier():
-    # The corridor's east end wall is the easternmost wall seen: a candidate there faces out of
-    # the maze (door_outline_cost_m), so the frontier 3 m west comes first; with a wall seen
-    # beyond it the candidate comes first, as in test_a_door_competes_at_its_extra_cost.
-    g = grid()
-    corridor_x(g, -3.0, 2.0, 0.0, 1.0)
-    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)
-    door = DoorSite("n0", (1.6, 0.0), 0.0)
-    assert plan(g, (0.0, 0.0), 0.0, doors=(door,)).target.kind == "frontier"
-    off = dataclasses.replace(load_frontier_config(), door_outline_cost_m=0.0)
-    assert plan(g, (0.0, 0.0), 0.0, doors=(door,), config=off).target.kind == "door"
-    _wall_beyond(g)
-    assert plan(g, (0.0, 0.0), 0.0, doors=(door,)).target.kind == "door"

@@ -65,8 +65,6 @@ class FrontierConfig:
     door_cost_m: float
     door_known_cost_m: float
     door_beyond_m: float
-    door_outline_cost_m: float
-    door_outline_m: float
     near_side_cost_m: float
     outside_bonus_m: float
     outside_margin_m: float
@@ -80,8 +78,7 @@ class FrontierConfig:
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
-            "door_beyond_m", "door_outline_cost_m", "door_outline_m", "near_side_cost_m",
-            "outside_bonus_m",
+            "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
             "outside_margin_m", "outside_out_m", "outside_reach_m", "outward_bias",
             "start_search_m", "path_step_m", "avoid_m")
 
@@ -266,7 +263,6 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 score -= cfg.outside_bonus_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab]),
                                               outside=lab in outside), cell))
-    box = _occupied_box(cls, lat) if doors and cfg.door_outline_cost_m > 0 else None
     for door in doors:
         if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
             continue
@@ -276,8 +272,6 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         score = float(dist[cell]) + cfg.door_cost_m + \
             cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m) + \
             near_side(cell) + outward(door.xy)
-        if box is not None and _on_outline(box, door, cfg.door_outline_m):
-            score += cfg.door_outline_cost_m
         if previous is not None and previous.door is not None and \
                 previous.door.node == door.node:
             score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
@@ -453,44 +447,24 @@ def _labels_outside(labels: np.ndarray, cls: np.ndarray, margin: int) -> set[int
     return set(int(v) for v in np.unique(found[found > 0]))
 
 
-def _occupied_box(cls: np.ndarray, lat: _Lattice) -> tuple[float, float, float, float] | None:
-    """``(east, north, west, south)``: the lines through the centres of the outermost occupied
-    cells (the maze's outline as far as it has been seen), or None without walls."""
+def _out_point(cls: np.ndarray, lat: _Lattice, xy, out_m: float, reach_m: float):
+    """The point ``out_m`` beyond the side of the occupied cells' box that ``xy`` lies farthest
+    out of (or nearest inside, by at most ``reach_m``), straight out from ``xy``; None when
+    ``xy`` is deeper inside or already that far out, or an occupied cell lies on the way."""
     occ = cls == OCCUPIED
     rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
     if rows.size == 0:
         return None
     h = lat.h
-    return (lat.x0 + (cols[-1] + 0.5) * h, lat.y0 + (rows[-1] + 0.5) * h,
-            lat.x0 + (cols[0] + 0.5) * h, lat.y0 + (rows[0] + 0.5) * h)
-
-
-def _on_outline(box, door: DoorSite, tol_m: float) -> bool:
-    """Whether a door candidate faces outward onto a side of ``box`` with its end wall (0.4 m
-    ahead of the stand point) within ``tol_m`` of that side: beyond it lies outside the maze,
-    not the rest of it."""
-    c, s = math.cos(door.facing_rad), math.sin(door.facing_rad)
-    ex, ey = door.xy[0] + 0.4 * c, door.xy[1] + 0.4 * s
-    east, north, west, south = box
-    return (c > 0.9 and abs(ex - east) <= tol_m) or (c < -0.9 and abs(ex - west) <= tol_m) or \
-        (s > 0.9 and abs(ey - north) <= tol_m) or (s < -0.9 and abs(ey - south) <= tol_m)
-
-
-def _out_point(cls: np.ndarray, lat: _Lattice, xy, out_m: float, reach_m: float):
-    """The point ``out_m`` beyond the side of the occupied cells' box that ``xy`` lies farthest
-    out of (or nearest inside, by at most ``reach_m``), straight out from ``xy``; None when
-    ``xy`` is deeper inside or already that far out, or an occupied cell lies on the way."""
-    box = _occupied_box(cls, lat)
-    if box is None:
-        return None
-    east, north, west, south = box
+    east, west = lat.x0 + (cols[-1] + 0.5) * h, lat.x0 + (cols[0] + 0.5) * h
+    north, south = lat.y0 + (rows[-1] + 0.5) * h, lat.y0 + (rows[0] + 0.5) * h
     x, y = xy
     beyond = (x - east, y - north, west - x, south - y)
     side = int(np.argmax(beyond))
     if beyond[side] < -reach_m or beyond[side] >= out_m:
         return None
     out = ((east + out_m, y), (x, north + out_m), (west - out_m, y), (x, south - out_m))[side]
-    n = max(2, int(math.ceil(math.dist(xy, out) / (0.5 * lat.h))) + 1)
+    n = max(2, int(math.ceil(math.dist(xy, out) / (0.5 * h))) + 1)
     for px, py in zip(np.linspace(x, out[0], n), np.linspace(y, out[1], n)):
         iy, ix = lat.cell(px, py)
         if 0 <= iy < lat.rows and 0 <= ix < lat.cols and cls[iy, ix] == OCCUPIED:

@@ -20,11 +20,6 @@ door_cost_m: 1.0          # a door candidate competes with frontiers at this ext
 door_known_cost_m: 20.0   # ... plus this times the fraction of the strip behind its end wall
                           # already seen: a door onto known space leads nowhere new, try it last [m]
 door_beyond_m: 1.0        # depth of that strip [m]
-door_outline_cost_m: 5.0  # a door candidate whose end wall lies on a side of the box of the
-                          # occupied cells, facing out, costs this much more [m]: beyond it lies
-                          # outside the maze, not the rest of it (32 of the 58 tries of wrong
-                          # candidates at c064710, seed 0, faced the outline); 0: off
-door_outline_m: 0.20      # ... its end wall within this of that side [m]
 near_side_cost_m: 10.0    # once a door has opened, frontiers and door candidates on its near side
                           # (not reached through it) cost this much extra [m]: the course's one
                           # door leads on; exploring the near side first cost half the time of
