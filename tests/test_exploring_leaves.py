@@ -309,3 +309,12 @@ def test_once_a_door_opened_the_other_candidates_wait_until_nothing_else_is_left
     w3 = World(_open_corridor(), graph=g)
     tick(Explore(door_cost_m=0.0, one_door=False))
     assert w3.w.target.kind == "door"
+
+
+def test_the_way_out_given_up_comes_back_into_the_plans_soon():
+    from mazebt.solving.frontier import Target
+    leaf = Explore()
+    out = Target("frontier", (1.0, 0.0), -10.0, cells=3, outside=True)
+    inner = Target("frontier", (1.0, 0.0), 1.0, cells=3)
+    assert leaf._avoid_for(out) == pytest.approx(3.0)
+    assert leaf._avoid_for(inner) == pytest.approx(30.0)

@@ -96,6 +96,9 @@ class Explore(Leaf):
               minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
+        Param("avoid_out_s", float, 3.0, "... a frontier seen out through the exit (the way out: "
+              "held facing away from it in the exit's mouth, gen_maze_53 gave it up for 30 s "
+              "and drove 29 m round the maze) [s]", minimum=0.0),
         Param("one_door", bool, True, "the maze has one door: once a candidate opened, the "
               "others are tried only when nothing else is left (at be6784d 40 of 185 tries in "
               "100 runs came after the door had opened)"),
@@ -138,9 +141,9 @@ class Explore(Leaf):
         if ended:
             # Standing on the frontier and it is still there: whatever is unknown next to it
             # cannot be seen from here (inside a wall's smear, say). Do not aim at it again soon.
-            self._avoid.append((now + self.p.avoid_s, self._plan.target.xy))
+            self._avoid.append((now + self._avoid_for(self._plan.target), self._plan.target.xy))
         if stuck and self._plan is not None:
-            self._avoid.append((now + self.p.avoid_s, self._plan.target.xy))
+            self._avoid.append((now + self._avoid_for(self._plan.target), self._plan.target.xy))
             self._escape_until = now + self.p.escape_s
             self.logger.debug(f"stuck: giving up {self._plan.target.xy} for {self.p.avoid_s} s")
         if now < self._escape_until:
@@ -238,6 +241,10 @@ class Explore(Leaf):
         self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
                                 f"{self._plan.length_m:.1f} m"
         return Status.RUNNING
+
+    def _avoid_for(self, target) -> float:
+        """How long a goal given up stays out of the plans: briefly for the way out."""
+        return self.p.avoid_out_s if target.outside else self.p.avoid_s
 
     def _escape(self, perception) -> BaseReference | None:
         """A slow move the safety guard lets through whole, to get the body out of a spot where
