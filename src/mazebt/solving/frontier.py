@@ -24,7 +24,8 @@ open spaces. The solver plans on the occupancy grid (:mod:`mazebt.world_model.oc
   only open onto known space comes last;
 - every target gets ``outward_bias`` metres cheaper per metre it lies from the start (the exit
   is on the maze's boundary); a frontier group reaching out of the box of the occupied cells
-  (space seen through the exit) gets ``outside_bonus_m`` off; once a door opened, targets not
+  (space seen through the exit) gets ``outside_bonus_m`` off, and the path to it goes on out,
+  ``outside_out_m`` beyond the outline; once a door opened, targets not
   beyond it cost ``near_side_cost_m`` more.
 
 :func:`plan` is a pure function of the grid, the robot's position and the door candidates.
