@@ -241,6 +241,49 @@ def test_safety_guard_never_lets_one_point_go_deeper():
     assert abs(b.command_safe.omega) < 0.2
 
 
+def test_safety_guard_refuses_a_turn_vouched_for_only_by_stale_coverage():
+    """gen_maze_99 at 5 % drift: cells covered long before (another place, as odometry drifts)
+    let a spot turn swing the rear corner into a wall's side behind the body that no laser
+    point had ever shown."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    def at(stamp, ranges):
+        return LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, ranges, stamp)
+
+    open_all = scan_from_points(lambda a: np.full_like(a, np.inf)).ranges
+    # A wall 0.03 m behind the rear face, parallel to it, from the right rear corner's line on
+    # to the left: the laser sees it only from y = 0.28 m on (bearing 2 rad).
+    with np.errstate(divide="ignore"):
+        behind = scan_from_points(lambda a: np.where(np.cos(a) < -1e-6,
+                                                     -0.13 / np.minimum(np.cos(a), -1e-6),
+                                                     np.inf)).ranges
+    turn = BaseReference(0.0, 0.0, 1.2)
+
+    def guard_after_a_long_drive(**params):
+        b = Board()
+        guard = SafetyGuard(memory_m=2.0, covered_turns=True, **params)
+        # At the start, in open space: looking west then east covers all round the origin.
+        for k, a in enumerate((math.pi, 0.0)):
+            b.put(scan=at(k, open_all), odometry=Odometry(0.0, 0.0, a, float(k)),
+                  command=BaseReference())
+            tick(guard)
+        # 20 m of driving (odometry) later, back at the origin's odometry coordinates.
+        b.put(scan=at(2.0, open_all), odometry=Odometry(10.0, 0.0, 0.0, 2.0))
+        tick(guard)
+        b.put(scan=at(3.0, behind), odometry=Odometry(0.0, 0.0, 0.0, 3.0), command=turn)
+        tick(guard)
+        return b.command_safe
+
+    th = 1.2 * 0.45                                   # the guard's horizon: the rear corner
+    assert -0.1 * math.cos(th) - 0.2 * math.sin(th) < -0.13   # ends up behind the wall's line
+    # The sweep against the points alone passes the turn: the part of the wall it hits was
+    # never seen; trusting coverage from 20 m of motion before, the old check passed it too.
+    assert guard_after_a_long_drive(covered_memory_m=1e9).omega == pytest.approx(1.2)
+    assert guard_after_a_long_drive().omega == 0.0
+
+
 def test_approach_wall_creeps_up_and_stops_at_the_distance():
     from mazebt.bt.leaves.motion import ApproachWall
 

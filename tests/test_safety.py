@@ -255,6 +255,45 @@ def test_seen_space_counts_where_the_body_stood():
     assert seen.turn_covered((0.3, 0.0, 0.0), 0.4, 0.45, fp)
 
 
+def test_seen_space_trusts_only_cells_covered_since_the_given_stamp():
+    from mazebt.motion.safety import SeenSpace
+    from mazebt.robot.config import load_robot_config
+
+    fp = load_robot_config().footprint
+    seen = SeenSpace()
+    scan = _scan_all(5.0)
+    # Covered all round at stamp 0, then only the field of view again at stamp 10.
+    seen.update((0.0, 0.0, math.pi), scan.ranges, scan.angles, scan.valid, fp, stamp=0.0)
+    seen.update((0.0, 0.0, 0.0), scan.ranges, scan.angles, scan.valid, fp, stamp=10.0)
+    assert seen.turn_covered((0.0, 0.0, 0.0), 1.2, 0.45, fp)
+    assert seen.turn_covered((0.0, 0.0, 0.0), 1.2, 0.45, fp, since=0.0)
+    # What the rear corners sweep was covered only at 0: stale for a turn that trusts 8 on.
+    assert not seen.turn_covered((0.0, 0.0, 0.0), 1.2, 0.45, fp, since=8.0)
+    assert not seen.turn_covered((0.0, 0.0, 0.0), -1.2, 0.45, fp, since=8.0)
+
+
+def test_seen_space_counts_only_cells_wholly_under_the_body():
+    from mazebt.motion.safety import SeenSpace
+    from mazebt.robot.config import load_robot_config
+
+    fp = load_robot_config().footprint
+    hx, hy = fp.length / 2, fp.width / 2
+    beams = np.full(1000, 0.005)                      # returns at 5 mm: the beams cover nothing
+    angles = np.linspace(-2.0, 2.0, 1000)
+    for a in (0.0, 0.3, math.pi / 4, 1.0):
+        seen = SeenSpace()
+        seen.update((0.013, -0.021, a), beams, angles, np.ones(1000, dtype=bool), fp)
+        iy, ix = np.nonzero(np.isfinite(seen._stamp))
+        assert len(ix) > 0
+        c, s = math.cos(a), math.sin(a)
+        for ox in (0.0, 1.0):                         # every corner of every covered cell
+            for oy in (0.0, 1.0):
+                dx = seen._origin[0] + (ix + ox) * seen.cell - 0.013
+                dy = seen._origin[1] + (iy + oy) * seen.cell + 0.021
+                assert np.all(np.abs(c * dx + s * dy) <= hx + 1e-9)
+                assert np.all(np.abs(-s * dx + c * dy) <= hy + 1e-9)
+
+
 def test_sweeps_clear_agrees_with_safe_reference_keeping_the_whole_request():
     rng = np.random.default_rng(11)
     fp, params = load_robot_config().footprint, load_motion_config().safety

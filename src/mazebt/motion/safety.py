@@ -425,15 +425,21 @@ def _parts(ref: BaseReference) -> list[BaseReference]:
 
 
 class SeenSpace:
-    """Which cells near the robot the laser (or the body itself) has ever covered, in the
+    """Which cells near the robot the laser (or the body itself) has covered lately, in the
     odometry frame: the guard lets a turn swing the footprint only through covered space.
 
     A turn on the spot swings a rear corner through the blind cone behind the laser, into
     space that this very turn cannot see. Remembered wall points cover what was seen from
     elsewhere; a wall never seen at all is covered by nothing, and two runs turned into one.
     Here a cell counts as covered once a beam passed through or ended in it within ``radius``
-    of the robot, or the footprint stood on it; a turn whose swept corners reach an uncovered
-    cell is refused.
+    of the robot, or the footprint stood wholly over it; a turn whose swept corners reach an
+    uncovered cell is refused.
+
+    Each cell keeps the stamp (the caller's clock, as :class:`PointMemory`'s) it was last
+    covered at, and a turn trusts only cells covered since a given stamp: the odometry frame
+    drifts, and at 5 % drift cells covered at the start of a run, 180 s and over a metre of
+    odometry error earlier, vouched for a wall's side behind the robot that the laser had
+    never seen (gen_maze_99 turned into it; gen_maze_68 came within 1.1 mm).
 
     Args:
         cell: cell side [m].
@@ -444,7 +450,8 @@ class SeenSpace:
     def __init__(self, cell: float = 0.05, extent: float = 40.0, radius: float = 0.6):
         self.cell, self.radius = cell, radius
         self.n = int(extent / cell)
-        self._seen = np.zeros((self.n, self.n), dtype=bool)
+        # The stamp each cell was last covered at (NaN: never; it passes no comparison).
+        self._stamp = np.full((self.n, self.n), np.nan, dtype=np.float32)
         self._origin: tuple[float, float] | None = None
         self._steps = np.arange(0.0, radius, cell / 2)
         self._body_key: tuple[float, float] | None = None
@@ -457,8 +464,9 @@ class SeenSpace:
         return ix, iy, ok
 
     def update(self, pose, ranges: np.ndarray, angles: np.ndarray, valid: np.ndarray,
-               footprint) -> None:
-        """Cover the cells the beams of this scan crossed near the robot, and the footprint."""
+               footprint, stamp: float = 0.0) -> None:
+        """Cover (at ``stamp``) the cells the beams of this scan crossed near the robot, and
+        those the footprint lies wholly over."""
         x, y, a = pose
         if self._origin is None:
             h = self.n * self.cell / 2
@@ -476,41 +484,64 @@ class SeenSpace:
         py = y + np.sin(ang)[:, None] * s[None, :]
         # The body's own rectangle is free space; only cells wholly inside it count (a cell
         # the edge passes through may hold a wall just behind the body). One call for both.
-        gx, gy = self._body(footprint)
-        c, s_ = math.cos(a), math.sin(a)
-        self._cover(np.concatenate((px[keep], x + c * gx - s_ * gy)),
-                    np.concatenate((py[keep], y + s_ * gx + c * gy)), (x, y),
-                    self.radius + math.hypot(footprint.length, footprint.width) / 2)
+        bx, by = self._body_cells(pose, footprint)
+        self._cover(np.concatenate((px[keep], bx)), np.concatenate((py[keep], by)), (x, y),
+                    self.radius + math.hypot(footprint.length, footprint.width) / 2, stamp)
 
     def _cover(self, x: np.ndarray, y: np.ndarray, centre: tuple[float, float] | None = None,
-               reach: float = math.inf) -> None:
-        """Cover the cells of the points; with ``centre`` and ``reach`` (all points lie within
-        ``reach`` of ``centre``) the bounds test is skipped when that square is well inside."""
+               reach: float = math.inf, stamp: float = 0.0) -> None:
+        """Cover the cells of the points at ``stamp``; with ``centre`` and ``reach`` (all points
+        lie within ``reach`` of ``centre``) the bounds test is skipped when that square is well
+        inside."""
         if centre is not None:
             lim = self.n * self.cell
             ux, uy = centre[0] - self._origin[0], centre[1] - self._origin[1]
             if min(ux, uy) > reach + self.cell and max(ux, uy) < lim - reach - self.cell:
                 ix = np.floor((x - self._origin[0]) / self.cell).astype(np.intp)
                 iy = np.floor((y - self._origin[1]) / self.cell).astype(np.intp)
-                self._seen.ravel()[iy * self.n + ix] = True
+                self._stamp.ravel()[iy * self.n + ix] = stamp
                 return
         ix, iy, ok = self._index(x, y)
-        self._seen.ravel()[iy[ok] * self.n + ix[ok]] = True
+        self._stamp.ravel()[iy[ok] * self.n + ix[ok]] = stamp
 
     def _body(self, footprint) -> tuple[np.ndarray, np.ndarray]:
-        """Sample points of the footprint's interior (less a cell at the edge), body frame."""
+        """Sample points of the footprint at half a cell, body frame: every cell wholly inside
+        the rectangle, at any heading, holds one (its inscribed disc does)."""
         key = (footprint.length, footprint.width)
         if self._body_key != key:
-            hx, hy = footprint.length / 2 - self.cell, footprint.width / 2 - self.cell
-            gx, gy = np.meshgrid(np.arange(-hx, hx + 1e-9, self.cell / 2),
-                                 np.arange(-hy, hy + 1e-9, self.cell / 2))
+            hx, hy = footprint.length / 2, footprint.width / 2
+            step = self.cell / 2
+            gx, gy = np.meshgrid(np.arange(-hx, hx + 1e-9, step), np.arange(-hy, hy + 1e-9, step))
             self._body_key, self._body_pts = key, (gx.ravel(), gy.ravel())
         return self._body_pts
 
+    def _body_cells(self, pose, footprint) -> tuple[np.ndarray, np.ndarray]:
+        """A point (odometry frame) in each cell wholly inside the footprint at ``pose``.
+
+        The cells the samples fall in, less those with a corner outside the rectangle: a cell
+        holding a sample a cell from the edge still reaches ``(sqrt 2 - 1) cell`` past it when
+        the body lies diagonal to the grid, and a wall's side 2 cm behind the rear counted as
+        covered."""
+        x, y, a = pose
+        c, s = math.cos(a), math.sin(a)
+        gx, gy = self._body(footprint)
+        ix, iy, ok = self._index(x + c * gx - s * gy, y + s * gx + c * gy)
+        ix, iy = np.divmod(np.unique(ix[ok] * self.n + iy[ok]), self.n)
+        hx, hy = footprint.length / 2 + 1e-9, footprint.width / 2 + 1e-9
+        inside = np.ones(len(ix), dtype=bool)
+        for ox in (0.0, 1.0):
+            for oy in (0.0, 1.0):
+                dx = self._origin[0] + (ix + ox) * self.cell - x
+                dy = self._origin[1] + (iy + oy) * self.cell - y
+                inside &= (np.abs(c * dx + s * dy) <= hx) & (np.abs(-s * dx + c * dy) <= hy)
+        ix, iy = ix[inside], iy[inside]
+        return (self._origin[0] + (ix + 0.5) * self.cell, self._origin[1] + (iy + 0.5) * self.cell)
+
     def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6,
-                     vx: float = 0.0, vy: float = 0.0) -> bool:
+                     vx: float = 0.0, vy: float = 0.0, since: float = -math.inf) -> bool:
         """Whether moving at ``(vx, vy, omega)`` (robot frame) for ``horizon`` keeps the
-        footprint's outline (corners and edge points) in covered cells."""
+        footprint's outline (corners and edge points) in cells covered at ``since`` or
+        later."""
         if self._origin is None or (omega == 0.0 and vx >= 0.0):
             return True
         x, y, a = pose
@@ -535,4 +566,4 @@ class SeenSpace:
         ix, iy, ok = self._index(px, py)
         if not ok.all():
             return False
-        return bool(self._seen[iy, ix].all())
+        return bool((self._stamp[iy, ix] >= since).all())

@@ -378,6 +378,11 @@ class SafetyGuard(Leaf):
                     f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),
               Param("covered_turns", bool, False, "refuse turns that swing the footprint "
                     "through space the laser has never covered (the blind cone behind it)"),
+              Param("covered_memory_m", float, 2.0, "with covered_turns: space covered this long "
+                    "ago on the memory's clock (metres driven plus "
+                    f"{TURN_M_PER_RAD} m per radian) no longer counts as covered: the odometry "
+                    "frame drifts, and cells covered 180 s before let a turn into a wall at 5 % "
+                    "drift [m]", minimum=0.0),
               Param("memory_s", float, None, "if set, points also age with time: standing still "
                     "they are forgotten after this many seconds (a point's age is metres of "
                     "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0),
@@ -405,6 +410,7 @@ class SafetyGuard(Leaf):
         points = median_points(scan.ranges, scan.angles, scan.valid,
                                int(motion.safety.median_beams), motion.safety.median_keep_m)
         omega_now = None
+        clock = self._motion
         if odom is not None:
             if self._last_odom is not None:
                 last = self._last_odom
@@ -423,16 +429,18 @@ class SafetyGuard(Leaf):
                                      motion.safety.blind_project_rad)
         if self._seen is not None and odom is not None:
             pose = (odom.x, odom.y, odom.a)
-            self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint)
+            self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint, clock)
             h, fp = motion.safety.horizon, robot.footprint
+            since = clock - self.p.covered_memory_m
             back = self._covered_backing(asked, cmd, motion.safety.blind_covered_speed)
             if back is not None and self._seen.turn_covered(pose, back.omega, h, fp,
-                                                            vx=back.vx, vy=back.vy):
+                                                            vx=back.vx, vy=back.vy, since=since):
                 # Toward the blind cone, but only through space the laser or the body has
                 # covered (where the robot came from), slowly; the sweep below still checks
                 # it against the remembered points.
                 cmd = back
-            if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy):
+            if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy,
+                                           since=since):
                 # Drop what carries the outline into never-covered space: the turn, and any
                 # backing (the rear edge moves into the blind cone), keeping the rest. A turn
                 # that sweeps too far is first tried slower (halved covered_turn_halvings
@@ -444,7 +452,8 @@ class SafetyGuard(Leaf):
                 for cand in (*slower, BaseReference(cmd.vx, cmd.vy, 0.0),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, cmd.omega),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)):
-                    if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy):
+                    if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy,
+                                               since=since):
                         cmd = cand
                         break
                 else:
