@@ -505,8 +505,7 @@ class SeenSpace:
         self._stamp.ravel()[iy[ok] * self.n + ix[ok]] = stamp
 
     def _body(self, footprint) -> tuple[np.ndarray, np.ndarray]:
-        """Sample points of the footprint at half a cell, body frame: every cell wholly inside
-        the rectangle, at any heading, holds one (its inscribed disc does)."""
+        """Sample points of the footprint at half a cell, body frame."""
         key = (footprint.length, footprint.width)
         if self._body_key != key:
             hx, hy = footprint.length / 2, footprint.width / 2
@@ -516,26 +515,19 @@ class SeenSpace:
         return self._body_pts
 
     def _body_cells(self, pose, footprint) -> tuple[np.ndarray, np.ndarray]:
-        """A point (odometry frame) in each cell wholly inside the footprint at ``pose``.
+        """Points (odometry frame) whose cells lie wholly inside the footprint at ``pose``.
 
-        The cells the samples fall in, less those with a corner outside the rectangle: a cell
-        holding a sample a cell from the edge still reaches ``(sqrt 2 - 1) cell`` past it when
-        the body lies diagonal to the grid, and a wall's side 2 cm behind the rear counted as
-        covered."""
+        A point of a cell is less than a cell from any other along each grid axis, so less than
+        ``w = cell (|cos a| + |sin a|)`` along each body axis: samples ``w`` inside the edges
+        are in such cells. (A sample a fixed cell inside, as before, let a cell diagonal to the
+        body reach 2 cm past it, and a wall's side 2 cm behind the rear counted as covered.)"""
         x, y, a = pose
         c, s = math.cos(a), math.sin(a)
         gx, gy = self._body(footprint)
-        ix, iy, ok = self._index(x + c * gx - s * gy, y + s * gx + c * gy)
-        ix, iy = np.divmod(np.unique(ix[ok] * self.n + iy[ok]), self.n)
-        hx, hy = footprint.length / 2 + 1e-9, footprint.width / 2 + 1e-9
-        inside = np.ones(len(ix), dtype=bool)
-        for ox in (0.0, 1.0):
-            for oy in (0.0, 1.0):
-                dx = self._origin[0] + (ix + ox) * self.cell - x
-                dy = self._origin[1] + (iy + oy) * self.cell - y
-                inside &= (np.abs(c * dx + s * dy) <= hx) & (np.abs(-s * dx + c * dy) <= hy)
-        ix, iy = ix[inside], iy[inside]
-        return (self._origin[0] + (ix + 0.5) * self.cell, self._origin[1] + (iy + 0.5) * self.cell)
+        w = self.cell * (abs(c) + abs(s))
+        m = (np.abs(gx) <= footprint.length / 2 - w) & (np.abs(gy) <= footprint.width / 2 - w)
+        gx, gy = gx[m], gy[m]
+        return x + c * gx - s * gy, y + s * gx + c * gy
 
     def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6,
                      vx: float = 0.0, vy: float = 0.0, since: float = -math.inf) -> bool:
