@@ -284,6 +284,35 @@ def test_safety_guard_refuses_a_turn_vouched_for_only_by_stale_coverage():
     assert guard_after_a_long_drive().omega == 0.0
 
 
+def test_safety_guard_keeps_coverage_while_the_robot_stays_near():
+    """Held in one place, a robot edging to and fro runs up its motion clock; what it covered
+    there still counts, or it could never turn again (timeouts at 5 % drift)."""
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    open_all = scan_from_points(lambda a: np.full_like(a, np.inf)).ranges
+
+    def guard_after_dithering(**params):
+        b = Board()
+        guard = SafetyGuard(memory_m=2.0, covered_turns=True, **params)
+        for k, a in enumerate((math.pi, 0.0)):
+            b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, open_all, float(k)),
+                  odometry=Odometry(0.0, 0.0, a, float(k)), command=BaseReference())
+            tick(guard)
+        for k in range(60):                           # 12 m of 0.2 m steps, facing east
+            t = 2.0 + k
+            b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, open_all, t),
+                  odometry=Odometry(0.2 * (k % 2), 0.0, 0.0, t))
+            tick(guard)
+        b.put(odometry=Odometry(0.0, 0.0, 0.0, 70.0), command=BaseReference(0.0, 0.0, 1.2))
+        tick(guard)
+        return b.command_safe
+
+    assert guard_after_dithering().omega == pytest.approx(1.2)
+    assert guard_after_dithering(covered_stay_m=0.0).omega == 0.0
+
+
 def test_approach_wall_creeps_up_and_stops_at_the_distance():
     from mazebt.bt.leaves.motion import ApproachWall
 

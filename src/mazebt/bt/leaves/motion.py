@@ -360,6 +360,7 @@ class HeadForWayOut(_MotionSkill):
 
 
 TURN_M_PER_RAD = 0.2  # a radian turned ages remembered points like this much driving [m]
+TRACK_STEP_M = 0.05   # the guard's track of odometry positions keeps one this far apart [m]
 
 
 @register
@@ -378,11 +379,16 @@ class SafetyGuard(Leaf):
                     f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),
               Param("covered_turns", bool, False, "refuse turns that swing the footprint "
                     "through space the laser has never covered (the blind cone behind it)"),
-              Param("covered_memory_m", float, 2.0, "with covered_turns: space covered this long "
+              Param("covered_memory_m", float, 8.0, "with covered_turns: space covered this long "
                     "ago on the memory's clock (metres driven plus "
-                    f"{TURN_M_PER_RAD} m per radian) no longer counts as covered: the odometry "
-                    "frame drifts, and cells covered 180 s before let a turn into a wall at 5 % "
-                    "drift [m]", minimum=0.0),
+                    f"{TURN_M_PER_RAD} m per radian) no longer counts as covered once the robot "
+                    "has been farther than covered_stay_m from where it is now since: the "
+                    "odometry frame drifts, and cells covered 180 s before let a turn into a wall "
+                    "at 5 % drift [m]", minimum=0.0),
+              Param("covered_stay_m", float, 0.5, "... while the robot stays within this of its "
+                    "odometry position, what it covered there keeps counting whatever its age "
+                    "(expiring by age alone, robots held in a place turned nowhere: 7 timeouts in "
+                    "200 runs at 5 % drift) [m]", minimum=0.0),
               Param("memory_s", float, None, "if set, points also age with time: standing still "
                     "they are forgotten after this many seconds (a point's age is metres of "
                     "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0),
@@ -398,6 +404,9 @@ class SafetyGuard(Leaf):
         self._seen = SeenSpace() if self.p.covered_turns else None
         self._motion = 0.0
         self._last_odom = None
+        # Odometry positions every TRACK_STEP_M of motion, with the clock then (covered_stay_m).
+        self._track: list[tuple[float, float, float]] = []
+        self._track_arr: np.ndarray | None = None
 
     def update(self) -> Status:
         cmd, scan, odom = self.get("command", STOP), self.get("scan"), self.get("odometry")
@@ -431,7 +440,7 @@ class SafetyGuard(Leaf):
             pose = (odom.x, odom.y, odom.a)
             self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint, clock)
             h, fp = motion.safety.horizon, robot.footprint
-            since = clock - self.p.covered_memory_m
+            since = min(clock - self.p.covered_memory_m, self._left_at(odom, clock))
             back = self._covered_backing(asked, cmd, motion.safety.blind_covered_speed)
             if back is not None and self._seen.turn_covered(pose, back.omega, h, fp,
                                                             vx=back.vx, vy=back.vy, since=since):
@@ -476,6 +485,19 @@ class SafetyGuard(Leaf):
         self.set("guard_points", points)
         self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
         return Status.RUNNING
+
+    def _left_at(self, odom, clock: float) -> float:
+        """The clock when the robot was last farther than ``covered_stay_m`` from its present
+        odometry position (-inf: never); coverage from after then was seen from near here."""
+        if not self._track or math.hypot(odom.x - self._track[-1][1],
+                                         odom.y - self._track[-1][2]) >= TRACK_STEP_M:
+            self._track.append((clock, odom.x, odom.y))
+            self._track_arr = None
+        if self._track_arr is None:
+            self._track_arr = np.array(self._track)
+        tr = self._track_arr
+        far = np.flatnonzero(np.hypot(tr[:, 1] - odom.x, tr[:, 2] - odom.y) > self.p.covered_stay_m)
+        return float(tr[far[-1], 0]) if far.size else -math.inf
 
     @staticmethod
     def _covered_backing(asked: BaseReference, sent: BaseReference, speed: float
