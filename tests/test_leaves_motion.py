@@ -300,12 +300,12 @@ def test_safety_guard_keeps_coverage_while_the_robot_stays_near():
             b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, open_all, float(k)),
                   odometry=Odometry(0.0, 0.0, a, float(k)), command=BaseReference())
             tick(guard)
-        for k in range(60):                           # 12 m of 0.2 m steps, facing east
+        for k in range(100):                          # 20 m of 0.2 m steps, facing east
             t = 2.0 + k
             b.put(scan=LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, open_all, t),
                   odometry=Odometry(0.2 * (k % 2), 0.0, 0.0, t))
             tick(guard)
-        b.put(odometry=Odometry(0.0, 0.0, 0.0, 70.0), command=BaseReference(0.0, 0.0, 1.2))
+        b.put(odometry=Odometry(0.0, 0.0, 0.0, 110.0), command=BaseReference(0.0, 0.0, 1.2))
         tick(guard)
         return b.command_safe
 

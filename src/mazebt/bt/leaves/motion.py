@@ -379,7 +379,7 @@ class SafetyGuard(Leaf):
                     f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),
               Param("covered_turns", bool, False, "refuse turns that swing the footprint "
                     "through space the laser has never covered (the blind cone behind it)"),
-              Param("covered_memory_m", float, 8.0, "with covered_turns: space covered this long "
+              Param("covered_memory_m", float, 16.0, "with covered_turns: space covered this long "
                     "ago on the memory's clock (metres driven plus "
                     f"{TURN_M_PER_RAD} m per radian) no longer counts as covered once the robot "
                     "has been farther than covered_stay_m from where it is now since: the "
@@ -388,7 +388,7 @@ class SafetyGuard(Leaf):
               Param("covered_stay_m", float, 0.5, "... while the robot stays within this of its "
                     "odometry position, what it covered there keeps counting whatever its age "
                     "(expiring by age alone, robots held in a place turned nowhere: 7 timeouts in "
-                    "200 runs at 5 % drift) [m]", minimum=0.0),
+                    "208 runs at 5 % drift) [m]", minimum=0.0),
               Param("memory_s", float, None, "if set, points also age with time: standing still "
                     "they are forgotten after this many seconds (a point's age is metres of "
                     "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0),
