@@ -360,6 +360,7 @@ class HeadForWayOut(_MotionSkill):
 
 
 TURN_M_PER_RAD = 0.2  # a radian turned ages remembered points like this much driving [m]
+TRACK_STEP_M = 0.05   # the guard's track of odometry positions keeps one this far apart [m]
 
 
 @register
@@ -378,6 +379,16 @@ class SafetyGuard(Leaf):
                     f"{TURN_M_PER_RAD} m per radian turned [m]", minimum=0.0),
               Param("covered_turns", bool, False, "refuse turns that swing the footprint "
                     "through space the laser has never covered (the blind cone behind it)"),
+              Param("covered_memory_m", float, 16.0, "with covered_turns: space covered this long "
+                    "ago on the memory's clock (metres driven plus "
+                    f"{TURN_M_PER_RAD} m per radian) no longer counts as covered once the robot "
+                    "has been farther than covered_stay_m from where it is now since: the "
+                    "odometry frame drifts, and cells covered 180 s before let a turn into a wall "
+                    "at 5 % drift [m]", minimum=0.0),
+              Param("covered_stay_m", float, 0.5, "... while the robot stays within this of its "
+                    "odometry position, what it covered there keeps counting whatever its age "
+                    "(expiring by age alone, robots held in a place turned nowhere: 7 timeouts in "
+                    "208 runs at 5 % drift) [m]", minimum=0.0),
               Param("memory_s", float, None, "if set, points also age with time: standing still "
                     "they are forgotten after this many seconds (a point's age is metres of "
                     "motion plus seconds x memory_m / memory_s) [s]", minimum=0.0),
@@ -393,6 +404,9 @@ class SafetyGuard(Leaf):
         self._seen = SeenSpace() if self.p.covered_turns else None
         self._motion = 0.0
         self._last_odom = None
+        # Odometry positions every TRACK_STEP_M of motion, with the clock then (covered_stay_m).
+        self._track: list[tuple[float, float, float]] = []
+        self._track_arr: np.ndarray | None = None
 
     def update(self) -> Status:
         cmd, scan, odom = self.get("command", STOP), self.get("scan"), self.get("odometry")
@@ -405,6 +419,7 @@ class SafetyGuard(Leaf):
         points = median_points(scan.ranges, scan.angles, scan.valid,
                                int(motion.safety.median_beams), motion.safety.median_keep_m)
         omega_now = None
+        clock = self._motion
         if odom is not None:
             if self._last_odom is not None:
                 last = self._last_odom
@@ -423,16 +438,18 @@ class SafetyGuard(Leaf):
                                      motion.safety.blind_project_rad)
         if self._seen is not None and odom is not None:
             pose = (odom.x, odom.y, odom.a)
-            self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint)
+            self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint, clock)
             h, fp = motion.safety.horizon, robot.footprint
+            since = min(clock - self.p.covered_memory_m, self._left_at(odom, clock))
             back = self._covered_backing(asked, cmd, motion.safety.blind_covered_speed)
             if back is not None and self._seen.turn_covered(pose, back.omega, h, fp,
-                                                            vx=back.vx, vy=back.vy):
+                                                            vx=back.vx, vy=back.vy, since=since):
                 # Toward the blind cone, but only through space the laser or the body has
                 # covered (where the robot came from), slowly; the sweep below still checks
                 # it against the remembered points.
                 cmd = back
-            if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy):
+            if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy,
+                                           since=since):
                 # Drop what carries the outline into never-covered space: the turn, and any
                 # backing (the rear edge moves into the blind cone), keeping the rest. A turn
                 # that sweeps too far is first tried slower (halved covered_turn_halvings
@@ -444,7 +461,8 @@ class SafetyGuard(Leaf):
                 for cand in (*slower, BaseReference(cmd.vx, cmd.vy, 0.0),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, cmd.omega),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)):
-                    if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy):
+                    if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy,
+                                               since=since):
                         cmd = cand
                         break
                 else:
@@ -467,6 +485,19 @@ class SafetyGuard(Leaf):
         self.set("guard_points", points)
         self.feedback_message = "clear" if k >= 1.0 else f"scaled to {k:.2f}"
         return Status.RUNNING
+
+    def _left_at(self, odom, clock: float) -> float:
+        """The clock when the robot was last farther than ``covered_stay_m`` from its present
+        odometry position (-inf: never); coverage from after then was seen from near here."""
+        if not self._track or math.hypot(odom.x - self._track[-1][1],
+                                         odom.y - self._track[-1][2]) >= TRACK_STEP_M:
+            self._track.append((clock, odom.x, odom.y))
+            self._track_arr = None
+        if self._track_arr is None:
+            self._track_arr = np.array(self._track)
+        tr = self._track_arr
+        far = np.flatnonzero(np.hypot(tr[:, 1] - odom.x, tr[:, 2] - odom.y) > self.p.covered_stay_m)
+        return float(tr[far[-1], 0]) if far.size else -math.inf
 
     @staticmethod
     def _covered_backing(asked: BaseReference, sent: BaseReference, speed: float
