@@ -38,8 +38,8 @@ outward_bias: 0.5         # targets get this much cheaper per metre they lie fro
                           # start (the graph explorer's outward_bias, docs/solving.md); 0: off.
                           # 1 was quicker (two seeds: median 2.10, p90 4.44 against 2.19, 5.05)
                           # but its paths met a turn the safety guard let into a wall at 5 %
-                          # drift (gen_maze_99 seed 1). With the guard fixed (session 7) it
-                          # lost gen_maze_69 s1 at 5 % (timeout): still 0.5
+                          # drift (gen_maze_99 seed 1). With the guard fixed (session 7): no
+                          # gain run for run (1.011 +- 0.019, p90 4.19 -> 4.33): still 0.5
 start_search_m: 0.40      # the robot's cell is too near a wall: start from the nearest free one [m]
 path_step_m: 0.20         # path points are about this far apart [m]
 avoid_m: 0.5              # a goal the robot got stuck on keeps frontiers this near out of the plan [m]
