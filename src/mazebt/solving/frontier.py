@@ -45,7 +45,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from mazebt.validate import flat_numbers
-from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, occupied_box
 
 DEFAULT_PATH = Path(str(resources.files("mazebt.solving") / "frontier.yaml"))
 
@@ -227,6 +227,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     def near_side(cell: int) -> float:
         return 0.0 if far is None or far.flat[cell] else cfg.near_side_cost_m
 
+    box = occupied_box(cls)                         # the outline, as far as walls were seen
     half = grid.n * grid.cell_m / 2                 # the grid is centred at the start
     home = (grid.origin[0] + half, grid.origin[1] + half)
 
@@ -246,7 +247,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         min_cells = max(1, int(math.ceil(cfg.min_frontier_cells / cfg.coarsen)))
         kept = _labels_near(labels, lat, previous.xy, cfg.keep_goal_radius_m) \
             if previous is not None and previous.kind == "frontier" else set()
-        outside = _labels_outside(labels, cls, int(round(cfg.outside_margin_m / lat.h))) \
+        outside = _labels_outside(labels, box, int(round(cfg.outside_margin_m / lat.h))) \
             if cfg.outside_bonus_m > 0 else set()
         for cell in order[first]:
             lab = flat_labels[cell]
@@ -288,7 +289,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
     elif target.outside and cfg.outside_out_m > 0:
         # The frontier seen out through the exit: the way on ends beyond the outline, not at
         # the frontier (a robot stopped there, half out, gave it up: gen_maze_69, 51, 39).
-        out = _out_point(cls, lat, target.xy, cfg.outside_out_m, cfg.outside_reach_m)
+        out = _out_point(cls, box, lat, target.xy, cfg.outside_out_m, cfg.outside_reach_m)
         if out is not None:
             path = np.vstack([path, np.asarray(out)[None, :]])
             clear = np.append(clear, clear[-1])
@@ -434,31 +435,30 @@ def _labels_near(labels: np.ndarray, lat: _Lattice, xy, radius_m: float) -> set[
     return set(int(v) for v in np.unique(found[found > 0]))
 
 
-def _labels_outside(labels: np.ndarray, cls: np.ndarray, margin: int) -> set[int]:
-    """The labels (non-zero) with a cell more than ``margin`` cells outside the bounding box of
-    the occupied cells: free space beyond every wall seen, which only beams that returned
+def _labels_outside(labels: np.ndarray, box: tuple[int, int, int, int] | None,
+                    margin: int) -> set[int]:
+    """The labels (non-zero) with a cell more than ``margin`` cells outside ``box``, the bounding
+    box of the occupied cells: free space beyond every wall seen, which only beams that returned
     nothing (through the exit) clear."""
-    occ = cls == OCCUPIED
-    rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
-    if rows.size == 0:
+    if box is None:
         return set()
-    r0, r1, c0, c1 = rows[0] - margin, rows[-1] + margin, cols[0] - margin, cols[-1] + margin
+    r0, r1, c0, c1 = box[0] - margin, box[1] + margin, box[2] - margin, box[3] + margin
     found = np.concatenate([labels[:max(r0, 0)].ravel(), labels[r1 + 1:].ravel(),
                             labels[:, :max(c0, 0)].ravel(), labels[:, c1 + 1:].ravel()])
     return set(int(v) for v in np.unique(found[found > 0]))
 
 
-def _out_point(cls: np.ndarray, lat: _Lattice, xy, out_m: float, reach_m: float):
-    """The point ``out_m`` beyond the side of the occupied cells' box that ``xy`` lies farthest
-    out of (or nearest inside, by at most ``reach_m``), straight out from ``xy``; None when
-    ``xy`` is deeper inside or already that far out, or an occupied cell lies on the way."""
-    occ = cls == OCCUPIED
-    rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
-    if rows.size == 0:
+def _out_point(cls: np.ndarray, box: tuple[int, int, int, int] | None, lat: _Lattice, xy,
+               out_m: float, reach_m: float):
+    """The point ``out_m`` beyond the side of ``box`` (the occupied cells' bounding box) that
+    ``xy`` lies farthest out of (or nearest inside, by at most ``reach_m``), straight out from
+    ``xy``; None when ``xy`` is deeper inside or already that far out, or an occupied cell lies
+    on the way."""
+    if box is None:
         return None
     h = lat.h
-    east, west = lat.x0 + (cols[-1] + 0.5) * h, lat.x0 + (cols[0] + 0.5) * h
-    north, south = lat.y0 + (rows[-1] + 0.5) * h, lat.y0 + (rows[0] + 0.5) * h
+    east, west = lat.x0 + (box[3] + 0.5) * h, lat.x0 + (box[2] + 0.5) * h
+    north, south = lat.y0 + (box[1] + 0.5) * h, lat.y0 + (box[0] + 0.5) * h
     x, y = xy
     beyond = (x - east, y - north, west - x, south - y)
     side = int(np.argmax(beyond))

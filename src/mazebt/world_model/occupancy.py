@@ -88,6 +88,17 @@ def _load(path: Path) -> OccupancyConfig:
     return OccupancyConfig(**values)
 
 
+def occupied_box(cls: np.ndarray) -> tuple[int, int, int, int] | None:
+    """The index bounds ``(row0, row1, col0, col1)`` (inclusive) of the OCCUPIED cells of a class
+    array, None without any: the maze's outline as far as its walls were seen (its walls run
+    along the map axes)."""
+    occ = cls == OCCUPIED
+    rows, cols = np.flatnonzero(occ.any(axis=1)), np.flatnonzero(occ.any(axis=0))
+    if rows.size == 0:
+        return None
+    return int(rows[0]), int(rows[-1]), int(cols[0]), int(cols[-1])
+
+
 class OccupancyGrid:
     """A log-odds occupancy grid in the map frame.
 

@@ -25,7 +25,7 @@ from mazebt.motion.path import follow_path
 from mazebt.robot.messages import STOP
 from mazebt.solving.frontier import plan_to
 from mazebt.runs import true_runs
-from mazebt.world_model.occupancy import FREE, OCCUPIED
+from mazebt.world_model.occupancy import FREE, OCCUPIED, occupied_box
 
 # The outward normals of the bounding box's sides: east, north, west, south.
 _SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
@@ -52,14 +52,13 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
     if win is None:
         return None
     cls = grid.classes(win)
-    occ = cls == OCCUPIED
-    if not occ.any():
+    box = occupied_box(cls)
+    if box is None:
         return None
+    occ = cls == OCCUPIED
     h = grid.cell_m
-    rows, cols = np.nonzero(occ.any(axis=1))[0], np.nonzero(occ.any(axis=0))[0]
     x0 = grid.origin[0] + win[2] * h
     y0 = grid.origin[1] + win[0] * h
-    box = (int(rows[0]), int(rows[-1]), int(cols[0]), int(cols[-1]))
     seen = _seen_through(cls, box, min_gap_m / h)
     best = None
     for side, line_i, lo, hi in seen:
@@ -83,8 +82,8 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
         base = np.array([px, py])
         return np.vstack([base - in_m * n, base + out_m * n])
     # The wall lines: the centres of the outermost occupied cells.
-    east, west = x0 + (cols[-1] + 0.5) * h, x0 + (cols[0] + 0.5) * h
-    north, south = y0 + (rows[-1] + 0.5) * h, y0 + (rows[0] + 0.5) * h
+    east, west = x0 + (box[3] + 0.5) * h, x0 + (box[2] + 0.5) * h
+    north, south = y0 + (box[1] + 0.5) * h, y0 + (box[0] + 0.5) * h
     gaps = (abs(east - mouth[0]), abs(north - mouth[1]), abs(mouth[0] - west),
             abs(mouth[1] - south))
     side = int(np.argmin(gaps))
