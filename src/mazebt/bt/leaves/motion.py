@@ -404,9 +404,11 @@ class SafetyGuard(Leaf):
         self._seen = SeenSpace() if self.p.covered_turns else None
         self._motion = 0.0
         self._last_odom = None
-        # Odometry positions every TRACK_STEP_M of motion, with the clock then (covered_stay_m).
-        self._track: list[tuple[float, float, float]] = []
-        self._track_arr: np.ndarray | None = None
+        # Odometry positions every TRACK_STEP_M of motion, with the clock then (covered_stay_m):
+        # rows (clock, x, y), the first _track_n of a buffer doubled when full (rebuilt from a
+        # list at every step, it cost O(length) a tick late in long runs).
+        self._track = np.empty((256, 3))
+        self._track_n = 0
 
     def update(self) -> Status:
         cmd, scan, odom = self.get("command", STOP), self.get("scan"), self.get("odometry")
@@ -489,13 +491,14 @@ class SafetyGuard(Leaf):
     def _left_at(self, odom, clock: float) -> float:
         """The clock when the robot was last farther than ``covered_stay_m`` from its present
         odometry position (-inf: never); coverage from after then was seen from near here."""
-        if not self._track or math.hypot(odom.x - self._track[-1][1],
-                                         odom.y - self._track[-1][2]) >= TRACK_STEP_M:
-            self._track.append((clock, odom.x, odom.y))
-            self._track_arr = None
-        if self._track_arr is None:
-            self._track_arr = np.array(self._track)
-        tr = self._track_arr
+        n = self._track_n
+        if n == 0 or math.hypot(odom.x - self._track[n - 1, 1],
+                                odom.y - self._track[n - 1, 2]) >= TRACK_STEP_M:
+            if n == len(self._track):
+                self._track = np.concatenate((self._track, np.empty_like(self._track)))
+            self._track[n] = (clock, odom.x, odom.y)
+            n = self._track_n = n + 1
+        tr = self._track[:n]
         far = np.flatnonzero(np.hypot(tr[:, 1] - odom.x, tr[:, 2] - odom.y) > self.p.covered_stay_m)
         return float(tr[far[-1], 0]) if far.size else -math.inf
 
