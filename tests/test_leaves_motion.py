@@ -506,6 +506,39 @@ def test_safety_guard_backs_slowly_only_through_covered_space():
     assert b.command_safe.vx == 0.0
 
 
+def test_safety_guard_backs_only_with_its_margin_inside_covered_space():
+    """Having driven a little forward from its start, the body's old place is covered and
+    nothing behind it (a wall there the laser never saw): the slow backing is let through only
+    while the rear face, grown by the guard's margin, stays in covered cells. 11 cm on, the bare
+    outline would stay inside and the grown one not; 20 cm on, both do."""
+    import dataclasses
+
+    import numpy as np
+
+    from leafkit import scan_from_points
+
+    open_all = scan_from_points(lambda a: np.full_like(a, 5.0))
+
+    def backing(driven_m, margin=None):
+        b = Board()
+        if margin is not None:
+            cfg = b.motion_config
+            b.put(motion_config=dataclasses.replace(
+                cfg, safety=dataclasses.replace(cfg.safety, margin=margin)))
+        guard = SafetyGuard(name=f"g{driven_m}{margin}", covered_turns=True)
+        b.put(scan=open_all, odometry=Odometry(0.0, 0.0, 0.0, 0.0),
+              command=BaseReference(0.5, 0.0, 0.0))
+        tick(guard)
+        b.put(odometry=Odometry(driven_m, 0.0, 0.0, 0.1), command=BaseReference(-0.3, 0.0, 0.0))
+        tick(guard)
+        return b.command_safe.vx
+
+    slow = -Board().motion_config.safety.blind_covered_speed
+    assert backing(0.11) == 0.0
+    assert backing(0.11, margin=0.0) == pytest.approx(slow)
+    assert backing(0.20) == pytest.approx(slow)
+
+
 def test_safety_guard_lets_a_centred_body_drive_down_a_noisy_narrow_corridor():
     """0.4 m wide in a 0.5 m corridor with sigma 0.02 m range noise: raw returns fall inside
     the margin now and then and would freeze the robot; the guard's median does not."""

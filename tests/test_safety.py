@@ -394,3 +394,25 @@ def test_old_blind_cone_points_are_thinned_to_one_per_square_the_newest():
     mem = PointMemory(seconds=1.0, stride=1, radius=1.2, keep_near=1.2, thin_m=0.02)
     mem.update(0.0, np.array([[0.5, 0.0], [0.5, 0.1]]), (0.0, 0.0, 0.0), fov)
     assert len(mem.update(5.0, np.empty((0, 2)), (0.0, 0.0, math.pi), fov)) == 2
+
+
+def test_seen_space_keeps_the_margin_to_space_never_covered():
+    """Covered down to 4 cm beside the body's right side, and nothing beyond (a wall's side
+    the beams only passed along, gen_maze_9): a turn or a backing that keeps the bare outline
+    in covered cells is refused once the outline is grown by the guard's margin."""
+    from mazebt.motion.safety import SeenSpace
+    from mazebt.robot.messages import LaserScan
+
+    fp = load_robot_config().footprint
+    seen = SeenSpace()
+    a = np.linspace(-2.0, 2.0, 1000)
+    for heading in (math.pi, 0.0):
+        down = np.sin(a + heading)
+        r = np.where(down < -1e-3, np.minimum(5.0, -0.24 / np.minimum(down, -1e-3)), 5.0)
+        scan = LaserScan(-2.0, 2.0, 4.0 / 999, 0.01, 10.0, r, 0.0)
+        seen.update((0.0, 0.0, heading), scan.ranges, scan.angles, scan.valid, fp)
+    east = (0.0, 0.0, 0.0)
+    assert seen.turn_covered(east, 0.4, 0.45, fp, margin=0.03)      # small: stays 3 cm clear
+    for omega, vx, vy in ((0.8, 0.0, 0.0), (1.2, 0.0, 0.0), (0.0, -0.1, -0.05)):
+        assert seen.turn_covered(east, omega, 0.45, fp, vx=vx, vy=vy)
+        assert not seen.turn_covered(east, omega, 0.45, fp, vx=vx, vy=vy, margin=0.03)

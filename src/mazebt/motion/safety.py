@@ -530,14 +530,15 @@ class SeenSpace:
         return x + c * gx - s * gy, y + s * gx + c * gy
 
     def turn_covered(self, pose, omega: float, horizon: float, footprint, steps: int = 6,
-                     vx: float = 0.0, vy: float = 0.0, since: float = -math.inf) -> bool:
+                     vx: float = 0.0, vy: float = 0.0, since: float = -math.inf,
+                     margin: float = 0.0) -> bool:
         """Whether moving at ``(vx, vy, omega)`` (robot frame) for ``horizon`` keeps the
-        footprint's outline (corners and edge points) in cells covered at ``since`` or
-        later."""
+        footprint's outline grown by ``margin`` (corners and edge points) in cells covered at
+        ``since`` or later."""
         if self._origin is None or (omega == 0.0 and vx >= 0.0):
             return True
         x, y, a = pose
-        hx, hy = footprint.length / 2, footprint.width / 2
+        hx, hy = footprint.length / 2 + margin, footprint.width / 2 + margin
         ox, oy = _outline(hx, hy)
         t = _times(float(horizon), int(steps))[:, None]
         th = a + omega * t

@@ -443,15 +443,25 @@ class SafetyGuard(Leaf):
             self._seen.update(pose, scan.ranges, scan.angles, scan.valid, robot.footprint, clock)
             h, fp = motion.safety.horizon, robot.footprint
             since = min(clock - self.p.covered_memory_m, self._left_at(odom, clock))
+
+            def margin(c: BaseReference) -> float:
+                # Backing keeps the guard's margin inside covered space: beside a wall the
+                # laser never saw, beams passing along it cover the cells up to it, and the
+                # rear crept to 9 mm of it and then touched it in a turn (gen_maze_9, seed 0).
+                # Turns alone keep the bare outline: with the margin there too, 9 of 200
+                # generated runs (2 % drift) were held until the time limit (session 8).
+                return motion.safety.margin if c.vx < 0 else 0.0
+
             back = self._covered_backing(asked, cmd, motion.safety.blind_covered_speed)
-            if back is not None and self._seen.turn_covered(pose, back.omega, h, fp,
-                                                            vx=back.vx, vy=back.vy, since=since):
+            if back is not None and self._seen.turn_covered(pose, back.omega, h, fp, vx=back.vx,
+                                                            vy=back.vy, since=since,
+                                                            margin=margin(back)):
                 # Toward the blind cone, but only through space the laser or the body has
                 # covered (where the robot came from), slowly; the sweep below still checks
                 # it against the remembered points.
                 cmd = back
             if not self._seen.turn_covered(pose, cmd.omega, h, fp, vx=cmd.vx, vy=cmd.vy,
-                                           since=since):
+                                           since=since, margin=margin(cmd)):
                 # Drop what carries the outline into never-covered space: the turn, and any
                 # backing (the rear edge moves into the blind cone), keeping the rest. A turn
                 # that sweeps too far is first tried slower (halved covered_turn_halvings
@@ -464,7 +474,7 @@ class SafetyGuard(Leaf):
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, cmd.omega),
                              BaseReference(max(cmd.vx, 0.0), cmd.vy, 0.0)):
                     if self._seen.turn_covered(pose, cand.omega, h, fp, vx=cand.vx, vy=cand.vy,
-                                               since=since):
+                                               since=since, margin=margin(cand)):
                         cmd = cand
                         break
                 else:
