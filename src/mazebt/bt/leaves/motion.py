@@ -449,7 +449,7 @@ class SafetyGuard(Leaf):
                 # laser never saw, beams passing along it cover the cells up to it, and the
                 # rear crept to 7.5 mm of it (gen_maze_9, seed 0; on another trajectory into it).
                 # Turns alone keep the bare outline: with the margin there too, 9 of 200
-                # generated runs (2 % drift) were held until the time limit (session 8).
+                # generated runs (2 % drift) were lost, 8 to the time limit (session 8).
                 return motion.safety.margin if c.vx < 0 else 0.0
 
             back = self._covered_backing(asked, cmd, motion.safety.blind_covered_speed)
