@@ -19,26 +19,23 @@ either way are shown so they can be looked at.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
+
+from mazebt.bench import read_runs
+from mazebt.errors import UserError
 
 
 def load_runs(arg: str) -> dict[tuple[str, str, str], dict]:
     """The rows of one or more bench folders' `runs.csv` (comma-separated), by (world, tree,
     seed). Exits with a clear message when a folder has no `runs.csv`."""
-    rows: dict[tuple[str, str, str], dict] = {}
-    for folder in arg.split(","):
-        path = Path(folder) / "runs.csv"
-        if not path.is_file():
-            sys.exit(f"paired.py: {path} not found: give the --out folder of a `mazebt bench` run")
-        with path.open(newline="") as f:
-            for row in csv.DictReader(f):
-                rows[(row["world"], row["tree"], row["seed"])] = row
-    return rows
+    try:
+        rows = read_runs(arg.split(","))
+    except UserError as exc:
+        sys.exit(f"paired.py: {exc}")
+    return {(row["world"], row["tree"], row["seed"]): row for row in rows}
 
 
 def paired_ratio(a: dict, b: dict) -> tuple[float, float, list[tuple[float, tuple]]]:

@@ -11,22 +11,19 @@ within a given time ratio (a curve that ends below 1 has failures), with the iss
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
-from pathlib import Path
 
 import numpy as np
 
+from mazebt.bench import read_runs
+from mazebt.errors import UserError
+
 
 def _load(folders: list[str]) -> list[dict]:
-    rows: list[dict] = []
-    for folder in folders:
-        path = Path(folder) / "runs.csv"
-        if not path.is_file():
-            sys.exit(f"plot_suites: {path} not found (give folders written by `mazebt bench`)")
-        with path.open(newline="") as f:
-            rows += list(csv.DictReader(f))
-    return rows
+    try:
+        return read_runs(folders)
+    except UserError as exc:
+        sys.exit(f"plot_suites: {exc}")
 
 
 def _figures(rows: list[dict]) -> dict:

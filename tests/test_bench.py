@@ -253,6 +253,17 @@ def test_tiny_suite_rows_and_aggregate(tiny_run):
     assert a["time_ratio_median"] == a["time_ratio_p90"] == pytest.approx(row["time_ratio"])
 
 
+def test_read_runs_gives_back_the_rows_written_and_names_a_missing_folder(tiny_run, tmp_path):
+    _, rows, _, out = tiny_run
+    (got,) = bench.read_runs([out])
+    assert got["world"] == rows[0]["world"] and got["outcome"] == rows[0]["outcome"]
+    assert float(got["time_s"]) == pytest.approx(rows[0]["time_s"])
+    assert len(bench.read_runs([out, out])) == 2
+    with pytest.raises(UserError) as info:
+        bench.read_runs([out, tmp_path / "nothing"])
+    assert "runs.csv not found" in str(info.value)
+
+
 def test_tiny_suite_writes_its_tables_and_picture(tiny_run):
     suite, rows, agg, out = tiny_run
     for name in OUT_FILES:

@@ -333,6 +333,23 @@ def _markdown(rows: list[dict], columns: list[str]) -> str:
     return head + body
 
 
+def read_runs(folders) -> list[dict]:
+    """The rows of the ``runs.csv`` that :func:`write_tables` wrote in each of ``folders`` (bench
+    ``--out`` folders), in order, as strings keyed by column.
+
+    Raises:
+        UserError: a folder without ``runs.csv``.
+    """
+    rows: list[dict] = []
+    for folder in folders:
+        path = Path(folder) / "runs.csv"
+        if not path.is_file():
+            raise UserError(f"{path} not found: give the --out folder of a `mazebt bench` run")
+        with path.open(newline="") as f:
+            rows += list(csv.DictReader(f))
+    return rows
+
+
 def write_tables(suite: Suite, rows: list[dict], agg: list[dict], out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "runs.csv", "w", newline="") as f:
