@@ -68,18 +68,23 @@ def main(argv: list[str] | None = None) -> int:
     suite = load_suite(args.suite)
     v_max = load_robot_config().limits.v_max
     rows = []
+    worlds: dict[str, tuple] = {}      # by label: (world, oracle), once for all trees and seeds
     for spec in suite.runs:
         folder = Path(args.out) / "runs" / run_folder(spec)
         if not (folder / "summary.json").is_file():
             continue
         summary = json.loads((folder / "summary.json").read_text())
-        world = generate_world(**spec.world) if isinstance(spec.world, dict) \
-            else load_world(spec.world)
-        if summary.get("outcome") != "exit" or len(world.doors) != 1:
+        if summary.get("outcome") != "exit":
+            continue
+        if spec.world_label not in worlds:
+            world = generate_world(**spec.world) if isinstance(spec.world, dict) \
+                else load_world(spec.world)
+            worlds[spec.world_label] = (world, oracle(world) if len(world.doors) == 1 else None)
+        world, o = worlds[spec.world_label]
+        if o is None:
             continue
         (ax, ay), (bx, by) = world.doors[0].segment
         mid = ((ax + bx) / 2, (ay + by) / 2)
-        o = oracle(world)
         o_before = along(np.asarray(o.path), mid) / v_max
         t_door = door_time(folder / "trajectory.csv", mid)
         total = float(summary["time_s"])
