@@ -145,7 +145,8 @@ class Explore(Leaf):
         if stuck and self._plan is not None:
             self._avoid.append((now + self._avoid_for(self._plan.target), self._plan.target.xy))
             self._escape_until = now + self.p.escape_s
-            self.logger.debug(f"stuck: giving up {self._plan.target.xy} for {self.p.avoid_s} s")
+            self.logger.debug(f"stuck: giving up {self._plan.target.xy} for "
+                              f"{self._avoid_for(self._plan.target)} s")
         if now < self._escape_until:
             escape = self._escape(self.get("perception"))
             if escape is not None:
