@@ -140,3 +140,14 @@ def test_clear_seen_through_frees_only_cells_the_scan_sees_past():
     assert g.clear_seen_through((0.0, 0.0, 0.0), scan, np.full(13, 0.82), ys * 0.9) == 0
     g.log_odds[iy, ix] = top
     assert g.clear_seen_through((0.0, 0.0, 2.5), scan, np.array([0.82]), np.array([0.0])) == 0
+
+
+def test_box_lines_are_the_centres_of_the_outermost_occupied_cells():
+    from mazebt.world_model.occupancy import OCCUPIED, box_lines, occupied_box
+
+    cls = np.zeros((6, 8), dtype=np.int8)
+    cls[1, 2] = cls[4, 6] = OCCUPIED
+    box = occupied_box(cls)
+    assert box == (1, 4, 2, 6)
+    east, north, west, south = box_lines(box, 10.0, 20.0, 0.05)
+    assert (east, north, west, south) == pytest.approx((10.325, 20.225, 10.125, 20.075))

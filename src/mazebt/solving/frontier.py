@@ -45,7 +45,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from mazebt.validate import flat_numbers
-from mazebt.world_model.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, occupied_box
+from mazebt.world_model.occupancy import (FREE, OCCUPIED, UNKNOWN, OccupancyGrid, box_lines,
+                                          occupied_box)
 
 DEFAULT_PATH = Path(str(resources.files("mazebt.solving") / "frontier.yaml"))
 
@@ -457,8 +458,7 @@ def _out_point(cls: np.ndarray, box: tuple[int, int, int, int] | None, lat: _Lat
     if box is None:
         return None
     h = lat.h
-    east, west = lat.x0 + (box[3] + 0.5) * h, lat.x0 + (box[2] + 0.5) * h
-    north, south = lat.y0 + (box[1] + 0.5) * h, lat.y0 + (box[0] + 0.5) * h
+    east, north, west, south = box_lines(box, lat.x0, lat.y0, h)
     x, y = xy
     beyond = (x - east, y - north, west - x, south - y)
     side = int(np.argmax(beyond))

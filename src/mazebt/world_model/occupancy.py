@@ -99,6 +99,16 @@ def occupied_box(cls: np.ndarray) -> tuple[int, int, int, int] | None:
     return int(rows[0]), int(rows[-1]), int(cols[0]), int(cols[-1])
 
 
+def box_lines(box: tuple[int, int, int, int], x0: float, y0: float, h: float
+              ) -> tuple[float, float, float, float]:
+    """The map lines ``(east, north, west, south)`` of an :func:`occupied_box`: the centres of its
+    outermost cells, for a class array whose cell (0, 0) has its lower-left corner at
+    ``(x0, y0)`` and whose cells are ``h`` wide."""
+    row0, row1, col0, col1 = box
+    return (x0 + (col1 + 0.5) * h, y0 + (row1 + 0.5) * h, x0 + (col0 + 0.5) * h,
+            y0 + (row0 + 0.5) * h)
+
+
 class OccupancyGrid:
     """A log-odds occupancy grid in the map frame.
 

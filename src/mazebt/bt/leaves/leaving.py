@@ -25,7 +25,7 @@ from mazebt.motion.path import follow_path
 from mazebt.robot.messages import STOP
 from mazebt.solving.frontier import plan_to
 from mazebt.runs import true_runs
-from mazebt.world_model.occupancy import FREE, OCCUPIED, occupied_box
+from mazebt.world_model.occupancy import FREE, OCCUPIED, box_lines, occupied_box
 
 # The outward normals of the bounding box's sides: east, north, west, south.
 _SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
@@ -82,8 +82,7 @@ def square_exit_path(grid, mouth: tuple[float, float], in_m: float, out_m: float
         base = np.array([px, py])
         return np.vstack([base - in_m * n, base + out_m * n])
     # The wall lines: the centres of the outermost occupied cells.
-    east, west = x0 + (box[3] + 0.5) * h, x0 + (box[2] + 0.5) * h
-    north, south = y0 + (box[1] + 0.5) * h, y0 + (box[0] + 0.5) * h
+    east, north, west, south = box_lines(box, x0, y0, h)
     gaps = (abs(east - mouth[0]), abs(north - mouth[1]), abs(mouth[0] - west),
             abs(mouth[1] - south))
     side = int(np.argmin(gaps))
