@@ -278,6 +278,22 @@ def test_a_weak_door_candidate_is_tried_only_when_nothing_else_is_left():
     assert [s.node for s in door_sites(g, exclude=frozenset({weak}))] == []
 
 
+def test_a_weak_door_candidate_comes_before_a_goal_given_up_is_tried_again():
+    # gen_maze_11 (seed 0) stood 200 s beside a frontier it could not reach: every 4 s it gave
+    # the frontier up, found nothing else, took it back, and the weak candidate never came up.
+    g = JunctionGraph()
+    weak = g.add_node(-0.6, 0.0, K.DEAD_END, {D.W: S.DOOR})
+    w = World(_open_corridor(), graph=g)
+    w.w.register_key(key="weak_doors", access=Access.WRITE, remap_to="/weak_doors")
+    w.w.weak_doors = frozenset({weak})
+    leaf = Explore(stuck_s=4.0)
+    tick(leaf)
+    assert w.w.target.kind == "frontier"
+    w.put(time=4.5)                                 # held where it stands: stuck
+    tick(leaf)
+    assert w.w.target.kind == "door" and w.w.target.door.node == weak
+
+
 def test_in_reach_of_a_door_candidate_it_stops_and_asks_without_driving_in_or_turning():
     g = JunctionGraph()
     g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})   # the stand point, 0.4 m before the wall

@@ -174,15 +174,18 @@ class Explore(Leaf):
                 # that cannot turn where it stands: gen_maze_48 and 73 stood there to the time
                 # limit): the other candidates move it meanwhile.
                 self._plan = replan(untried, avoid)
+            if self._plan is None and (weak or (opened and self.p.one_door)):
+                # Nothing else left: the dead ends whose side walls were hardly seen (a door
+                # at the end of a long corridor seen only from its far end), and, once a door
+                # opened, the other candidates; before the goals given up (gen_maze_11 stood
+                # 200 s beside a frontier it could not reach, a weak candidate waiting).
+                self._plan = replan(door_sites(graph), avoid)
             if self._plan is None and self._avoid:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
                 self._plan = replan(doors)
-            if self._plan is None and (weak or (opened and self.p.one_door)):
-                # Nothing else left: the dead ends whose side walls were hardly seen (a door
-                # at the end of a long corridor seen only from its far end), and, once a door
-                # opened, the other candidates.
-                self._plan = replan(door_sites(graph))
+                if self._plan is None and (weak or (opened and self.p.one_door)):
+                    self._plan = replan(door_sites(graph))
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._plan is None:
