@@ -294,6 +294,41 @@ def test_a_weak_door_candidate_comes_before_a_goal_given_up_is_tried_again():
     assert w.w.target.kind == "door" and w.w.target.door.node == weak
 
 
+def _dead_end_behind_frontier():
+    g = grid()
+    corridor_x(g, -0.3, 2.0, 0.0, 1.0)           # unknown beyond the near end only
+    paint(g, 2.0, -0.55, 2.05, 0.55, OCC_L)
+    return g
+
+
+def test_cornered_on_a_frontier_whose_unknown_lies_behind_it_turns_to_look():
+    # gen_maze_70 (seed 0) stood 200 s on a frontier whose unknown side lay in the blind cone:
+    # given up, nothing else left, taken back, given up again.
+    w = World(_dead_end_behind_frontier(), pose=(-0.2, 0.0, 0.0))   # on it, facing away
+    leaf = Explore()
+    tick(leaf)
+    assert w.w.target.kind == "frontier" and w.w.target.xy[0] < 0.0
+    tick(leaf)                                   # reached, still there, nothing else: it is
+    assert not leaf.feedback_message.startswith("cornered")    # taken back at first
+    w.put(time=2.5)
+    tick(leaf)                                   # standing there 2 s: look first
+    assert leaf.feedback_message.startswith("cornered: looking")
+    assert w.c.command.vx == 0.0 and w.c.command.vy == 0.0 and w.c.command.omega > 0.5
+    w.w.pose = (-0.2, 0.0, 3.1)                  # facing it now: the look is over
+    tick(leaf)
+    assert not leaf.feedback_message.startswith("cornered")
+
+
+def test_cornered_on_a_frontier_whose_unknown_is_in_view_it_does_not_look():
+    w = World(_dead_end_behind_frontier(), pose=(-0.2, 0.0, 3.1))
+    leaf = Explore()
+    tick(leaf)
+    tick(leaf)
+    w.put(time=2.5)
+    tick(leaf)
+    assert not leaf.feedback_message.startswith("cornered")
+
+
 def test_in_reach_of_a_door_candidate_it_stops_and_asks_without_driving_in_or_turning():
     g = JunctionGraph()
     g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.DOOR})   # the stand point, 0.4 m before the wall

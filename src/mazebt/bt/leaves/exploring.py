@@ -26,6 +26,7 @@ from mazebt.robot.messages import STOP, BaseReference
 from mazebt.solving.frontier import DoorSite, Plan, load_frontier_config, plan
 from mazebt.vision.perception import JunctionKind
 from mazebt.world_model.junction_graph import Direction, OpeningState
+from mazebt.world_model.occupancy import FREE, UNKNOWN
 
 
 def door_sites(graph, exclude=frozenset(), state=OpeningState.DOOR) -> tuple[DoorSite, ...]:
@@ -94,6 +95,18 @@ class Explore(Leaf):
         Param("escape_radius", float, 0.45, "returns nearer than this push the step (none: "
               "it goes straight ahead) [m]",
               minimum=0.0),
+        Param("look_radius_m", float, 0.6, "with nothing left but goals given up, the unknown "
+              "cells next to free ones this near are looked at [m]", minimum=0.0),
+        Param("look_off", float, 1.5, "... when they lie more than this off the heading (toward "
+              "the blind cone, where the laser cannot have seen them), the robot turns to face "
+              "them before taking the goals back (gen_maze_70 stood 200 s on a frontier whose "
+              "unknown lay behind it) [rad]", minimum=0.0),
+        Param("look_cornered_s", float, 2.0, "... once cornered so this long, the goals taken "
+              "back in between (not at once: at the start the blind cone is unknown for a "
+              "moment anyway) [s]", minimum=0.0),
+        Param("look_s", float, 3.0, "... turning at most this long, once in look_every_s [s]",
+              minimum=0.0),
+        Param("look_every_s", float, 10.0, "see look_s [s]", minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
         Param("avoid_out_s", float, 3.0, "... a frontier seen out through the exit (the way out: "
@@ -126,6 +139,9 @@ class Explore(Leaf):
         self._unturned_until = -math.inf
         self._escape_until = -math.inf
         self._held = Stillness(0.02, 0.05)
+        self._look: tuple[float, float, float] | None = None   # (until, bearing, +-1) of a look
+        self._look_after = -math.inf                      # no new look before this time
+        self._cornered_since: float | None = None         # first left only goals given up
 
     def update(self) -> Status:
         grid, pose = self.get("occupancy"), self.get("pose")
@@ -136,6 +152,7 @@ class Explore(Leaf):
             self.feedback_message = "waiting for the map"
             return Status.RUNNING
         stuck = self._stuck(now, pose)
+        held = self._held.update(now, pose) or 0.0
         ended = self._plan is not None and math.dist(pose[:2], self._plan.path[-1]) < \
             motion.path.goal_tolerance and self._plan.target.kind == "frontier"
         if ended:
@@ -180,7 +197,23 @@ class Explore(Leaf):
                 # opened, the other candidates; before the goals given up (gen_maze_11 stood
                 # 200 s beside a frontier it could not reach, a weak candidate waiting).
                 self._plan = replan(door_sites(graph), avoid)
-            if self._plan is None and self._avoid:
+            cornered = self._plan is None and bool(self._avoid)
+            if self._avoid and not cornered:
+                self._cornered_since = None       # a way on past the goals given up
+            elif cornered and self._cornered_since is None:
+                self._cornered_since = now
+            bearing = None
+            if cornered and now >= self._look_after and \
+                    now - self._cornered_since >= self.p.look_cornered_s:
+                bearing = self._unseen_bearing(grid, pose)
+            if bearing is not None:
+                # Cornered, with unknown space beside it that the laser cannot have seen (the
+                # blind cone): look at it before taking the goals back.
+                # The way round is chosen once: near pi the shorter way flips as it turns.
+                err = math.remainder(bearing - pose[2], math.tau)
+                self._look = (now + self.p.look_s, bearing, math.copysign(1.0, err))
+                self._look_after = now + self.p.look_every_s
+            elif cornered:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
                 self._plan = replan(doors)
@@ -188,6 +221,20 @@ class Explore(Leaf):
                     self._plan = replan(door_sites(graph))
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
+        if self._look is not None:
+            until, bearing, way = self._look
+            err = math.remainder(bearing - pose[2], math.tau)
+            if abs(err) > math.pi / 2 and math.copysign(1.0, err) != way:
+                err += way * math.tau                    # keep turning the way it began
+            if now < until and abs(err) > 3 * self.p.face_tolerance and \
+                    (held < 0.5 or now < until - self.p.look_s + 0.5):
+                rate = max(self.p.face_rate, robot.gains.get("k_z", 1.0) * abs(err))
+                self.set("command", BaseReference(
+                    0.0, 0.0, way * min(robot.limits.omega_max, rate)))
+                self.feedback_message = "cornered: looking at the unknown beside it"
+                return Status.RUNNING
+            self._look = None
+            self._planned_at = -math.inf      # plan again now: a way on may show
         if self._plan is None:
             self.set("command", STOP)
             self._empty_since = now if self._empty_since is None else self._empty_since
@@ -212,7 +259,6 @@ class Explore(Leaf):
             cmd, left = follow_path(pose, self._plan.path, params, lim.v_max, lim.omega_max, k,
                                     self._plan.clearance, (fp.length / 2, fp.width / 2))
         self._watch_turn(now, pose, cmd)
-        held = self._held.update(now, pose) or 0.0
         if target.kind == "door":
             # The door's facing off the heading: how it is seen, asked from and turned to.
             err = math.remainder(target.door.facing_rad - pose[2], math.tau)
@@ -245,6 +291,32 @@ class Explore(Leaf):
         self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
                                 f"{self._plan.length_m:.1f} m"
         return Status.RUNNING
+
+    def _unseen_bearing(self, grid, pose) -> float | None:
+        """The map bearing of the unknown cells next to free ones within ``look_radius_m`` of
+        the robot, when it lies more than ``look_off`` off the heading; else None."""
+        r = self.p.look_radius_m
+        iy0, ix0 = grid.cell_of(pose[0] - r, pose[1] - r)
+        iy1, ix1 = grid.cell_of(pose[0] + r, pose[1] + r)
+        iy0, ix0 = max(iy0, 0), max(ix0, 0)
+        iy1, ix1 = min(iy1 + 1, grid.n), min(ix1 + 1, grid.n)
+        if iy1 <= iy0 or ix1 <= ix0:
+            return None
+        cls = grid.classes((iy0, iy1, ix0, ix1))
+        free = np.pad(cls == FREE, 1)
+        # Not the unknown inside and behind walls: only where free space runs into unknown.
+        edge = (cls == UNKNOWN) & (free[:-2, 1:-1] | free[2:, 1:-1] | free[1:-1, :-2]
+                                   | free[1:-1, 2:])
+        iy, ix = np.nonzero(edge)
+        x, y = grid.centre_of(iy + iy0, ix + ix0)
+        dx, dy = x - pose[0], y - pose[1]
+        near = dx * dx + dy * dy <= r * r
+        if not near.any():
+            return None
+        bearing = math.atan2(float(dy[near].mean()), float(dx[near].mean()))
+        if abs(math.remainder(bearing - pose[2], math.tau)) <= self.p.look_off:
+            return None
+        return bearing
 
     def _avoid_for(self, target) -> float:
         """How long a goal given up stays out of the plans: briefly for the way out."""
