@@ -319,6 +319,25 @@ def test_cornered_on_a_frontier_whose_unknown_lies_behind_it_turns_to_look():
     assert not leaf.feedback_message.startswith("cornered")
 
 
+def test_a_look_the_guard_holds_steps_away_from_the_unknown_then_turns_again():
+    # gen_maze_90 (seed 1, 5 % drift) stood 300 s in a corridor's bend: the turn to look swept
+    # through the unknown it meant to see, and the guard held it.
+    w = World(_dead_end_behind_frontier(), pose=(-0.2, 0.0, 0.0))
+    leaf = Explore()
+    for t in (0.0, 0.1, 2.5, 2.8):
+        w.put(time=t)
+        tick(leaf)
+    assert leaf.feedback_message.startswith("cornered: looking")    # held, but not for long
+    w.put(time=3.1)
+    tick(leaf)                                   # the turn held 0.5 s: step away, ahead here
+    assert leaf.feedback_message.startswith("cornered: stepping away")
+    assert w.c.command.vx > 0.1 and abs(w.c.command.vy) < 0.01 and w.c.command.omega == 0.0
+    w.w.pose = (-0.05, 0.0, 0.0)
+    w.put(time=4.2)
+    tick(leaf)                                   # stepped: turn again
+    assert leaf.feedback_message.startswith("cornered: looking") and w.c.command.omega > 0.5
+
+
 def test_cornered_on_a_frontier_whose_unknown_is_in_view_it_does_not_look():
     w = World(_dead_end_behind_frontier(), pose=(-0.2, 0.0, 3.1))
     leaf = Explore()

@@ -107,6 +107,10 @@ class Explore(Leaf):
         Param("look_s", float, 3.0, "... turning at most this long, once in look_every_s [s]",
               minimum=0.0),
         Param("look_every_s", float, 10.0, "see look_s [s]", minimum=0.0),
+        Param("look_step_s", float, 1.0, "the look's turn held (its sweep reaches the unknown "
+              "itself: gen_maze_90, seed 1, 5 % drift, stood 300 s so in a corridor's bend), "
+              "step away from the unknown this long first, once [s]", minimum=0.0),
+        Param("look_step_speed", float, 0.15, "... at this speed [m/s]", minimum=0.0),
         Param("avoid_s", float, 30.0, "how long a goal given up stays out of the plans [s]",
               minimum=0.0),
         Param("avoid_out_s", float, 3.0, "... a frontier seen out through the exit (the way out: "
@@ -141,6 +145,9 @@ class Explore(Leaf):
         self._held = Stillness(0.02, 0.05)
         self._look: tuple[float, float, float] | None = None   # (until, bearing, +-1) of a look
         self._look_after = -math.inf                      # no new look before this time
+        self._look_step_until = -math.inf                 # stepping away to turn until then
+        self._look_stepped = False                        # ... once a look
+        self._look_turn_from = -math.inf                  # the look's turn (re)started then
         self._cornered_since: float | None = None         # first left only goals given up
 
     def update(self) -> Status:
@@ -212,6 +219,7 @@ class Explore(Leaf):
                 # The way round is chosen once: near pi the shorter way flips as it turns.
                 err = math.remainder(bearing - pose[2], math.tau)
                 self._look = (now + self.p.look_s, bearing, math.copysign(1.0, err))
+                self._look_stepped, self._look_turn_from = False, now
                 self._look_after = now + self.p.look_every_s
             elif cornered:
                 # Every goal left is one the robot got stuck on: try them again.
@@ -226,13 +234,31 @@ class Explore(Leaf):
             err = math.remainder(bearing - pose[2], math.tau)
             if abs(err) > math.pi / 2 and math.copysign(1.0, err) != way:
                 err += way * math.tau                    # keep turning the way it began
-            if now < until and abs(err) > 3 * self.p.face_tolerance and \
-                    (held < 0.5 or now < until - self.p.look_s + 0.5):
-                rate = max(self.p.face_rate, robot.gains.get("k_z", 1.0) * abs(err))
-                self.set("command", BaseReference(
-                    0.0, 0.0, way * min(robot.limits.omega_max, rate)))
-                self.feedback_message = "cornered: looking at the unknown beside it"
-                return Status.RUNNING
+            away = math.remainder(bearing + math.pi - pose[2], math.tau)   # robot frame
+            if now < until and abs(err) > 3 * self.p.face_tolerance:
+                stepping = now < self._look_step_until
+                held_turn = not stepping and held >= 0.5 and now >= self._look_turn_from + 0.5
+                if held_turn and not self._look_stepped and \
+                        abs(away) < motion.safety.blind_bearing - 0.3:
+                    # The turn is held: its sweep reaches the unknown itself. Step away from
+                    # it, toward what the laser sees, then turn again.
+                    self._look_stepped, stepping, held_turn = True, True, False
+                    self._look_step_until = now + self.p.look_step_s
+                    self._look_turn_from = self._look_step_until
+                    self._look = (until + self.p.look_step_s + 0.5, bearing, way)
+                    self._held.restart(now, pose)
+                if stepping:
+                    v = self.p.look_step_speed
+                    self.set("command", BaseReference(v * math.cos(away), v * math.sin(away),
+                                                      0.0))
+                    self.feedback_message = "cornered: stepping away from the unknown to turn"
+                    return Status.RUNNING
+                if not held_turn:
+                    rate = max(self.p.face_rate, robot.gains.get("k_z", 1.0) * abs(err))
+                    self.set("command", BaseReference(
+                        0.0, 0.0, way * min(robot.limits.omega_max, rate)))
+                    self.feedback_message = "cornered: looking at the unknown beside it"
+                    return Status.RUNNING
             self._look = None
             self._planned_at = -math.inf      # plan again now: a way on may show
         if self._plan is None:
