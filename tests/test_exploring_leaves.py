@@ -12,6 +12,7 @@ from py_trees.common import Access, Status
 from gridkit import OCC_L, corridor_x, grid, paint
 from leafkit import Board, tick
 from mazebt.bt.leaves.exploring import DoorTried, Explore, door_sites
+from mazebt.solving.frontier import DoorSite, Target
 from mazebt.robot.messages import STOP
 from mazebt.vision.perception import JunctionKind as K
 from mazebt.world_model.junction_graph import Direction as D
@@ -100,6 +101,16 @@ def test_door_tried_marks_the_door_node():
     g.mark(site.node, D.E, S.DOOR)
     assert tick(DoorTried(opened=True)) == Status.SUCCESS
     assert g.opening(site.node, D.E).state is S.EXPLORED
+
+
+def test_a_wait_that_saw_nothing_leaves_a_door_the_world_model_saw_open_opened():
+    # Asked in passing, the door slid open before the try: the wait had nothing left to see.
+    g = JunctionGraph()
+    node = g.add_node(1.6, 0.0, K.DEAD_END, {D.E: S.EXPLORED})
+    w = World(_closed_corridor(), graph=g)
+    w.w.target = Target("door", (1.6, 0.0), 0.0, door=DoorSite(node, (1.6, 0.0), 0.0))
+    assert tick(DoorTried(opened=False)) == Status.SUCCESS
+    assert g.opening(node, D.E).state is S.EXPLORED
 
 
 def test_door_tried_without_a_door_target_fails():

@@ -274,3 +274,36 @@ def test_wait_door_open_waits_until_the_planner_can_pass_not_only_a_slit():
     paint(g, 0.8, -0.5, 1.6, 0.5, FREE_L)
     b.put(time=0.7)
     assert tick(leaf) == Status.SUCCESS
+
+
+def _passing(pose):
+    import py_trees
+    from py_trees.common import Access
+    from mazebt.bt.leaves.doors import AskInPassing
+    from mazebt.world_model.junction_graph import Direction, JunctionGraph, OpeningState
+    b = Board()
+    w = py_trees.blackboard.Client(name="test-passing")
+    for k in ("pose", "graph"):
+        w.register_key(key=k, access=Access.WRITE, remap_to="/" + k)
+    g = JunctionGraph()
+    g.add_node(1.0, 0.0, JunctionKind.DEAD_END, {Direction.E: OpeningState.DOOR})  # wall at 1.4
+    w.pose, w.graph = pose, g
+    b.put(command=BaseReference(0.4, 0.0, 0.0))
+    return b, w, AskInPassing()
+
+
+def test_ask_in_passing_asks_once_in_reach_of_a_candidate_with_its_end_wall_in_view():
+    b, w, leaf = _passing((0.6, 0.3, 0.0))      # every corner within 1.2 m of (1.4, 0)
+    assert tick(leaf) == Status.RUNNING
+    assert b.door_request is True and b.command == STOP
+    b.put(door_request=False, command=BaseReference(0.4, 0.0, 0.0))
+    tick(leaf)                                   # asked already: the task's command stands
+    assert b.door_request is False and b.command.vx == 0.4
+
+
+def test_ask_in_passing_leaves_candidates_out_of_reach_or_out_of_view_alone():
+    for pose in ((-0.2, 0.0, 0.0),               # 1.6 m from the wall
+                 (0.6, 0.3, 3.0)):               # in reach, the wall behind
+        b, w, leaf = _passing(pose)
+        assert tick(leaf) == Status.RUNNING
+        assert b.door_request is False and b.command.vx == 0.4

@@ -151,3 +151,31 @@ def test_a_weak_door_candidate_is_retired_when_the_dead_end_is_seen_better():
     assert m.graph.opening(weak, D.E).state is S.DEAD_END
     m._add_door(2.0, 0.0, D.E, weak=True)             # a plain one is known there
     assert len(m.graph.nodes) == 2
+
+
+def test_a_door_candidate_seen_open_is_marked_opened_and_its_wall_cells_freed():
+    # Whoever asked (a request opens any door within reach): seen sliding away while in view,
+    # the candidate opened; its cells turn free at once rather than over ten folded scans.
+    from mazebt.world_model.occupancy import FREE
+    wm = _model()
+    for k in range(30):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0, front=1.8))
+    ((node, _),) = _doors(wm)
+    for k in range(30, 40):                     # still shut: nothing changes
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0, front=1.8))
+    assert wm.graph.opening(node, D.E).state is S.DOOR
+    for k in range(40, 42):                     # the end wall gone
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0))
+    assert wm.graph.opening(node, D.E).state is S.EXPLORED
+    iy, ix = wm.occupancy.cell_of(1.82, 0.0)
+    assert wm.occupancy.classes()[iy, ix] == FREE
+
+
+def test_without_door_watch_only_the_wait_notices_a_door_opening():
+    wm = _model(door_open_share=0.0)
+    for k in range(30):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0, front=1.8))
+    ((node, _),) = _doors(wm)
+    for k in range(30, 32):
+        wm.update(perception(), Odometry(0.0, 0.0, 0.0, 0.1 * k), scan_corridor(1.0))
+    assert wm.graph.opening(node, D.E).state is S.DOOR

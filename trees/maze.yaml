@@ -8,11 +8,17 @@ description: >
   drive to the cheapest frontier of what the laser has seen (dead ends it has seen to the end
   leave none), or to a door candidate when that is cheaper, and there stand still, ask, wait
   and note whether it opened. When nothing is left to explore the robot stops and the run ends
-  as no_exit.
+  as no_exit. Beside the task, passing within reach of a door candidate with its end wall in
+  view, the robot asks for it once in passing (one tick of zero command): the world model sees
+  a door slide open and marks it opened without a stop and a wait.
 tree:
   parallel: {name: Pico, policy: success_on_one}
   children:
     - subtree: maze_task
+    # After the task (it replaces the task's command by a stop for the tick it asks), before
+    # the guard.
+    - leaf: ask_in_passing
+      name: AskInPassing
     - leaf: safety_guard
       name: Safety
       # Turning on the spot to face a path behind sweeps the rear corners through the blind

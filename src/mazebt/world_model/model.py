@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import py_trees
 from py_trees.common import Access
 
@@ -37,6 +38,11 @@ from mazebt.world_model.pockets import EAST, NORTH, SOUTH, WEST, find_pockets
 from mazebt.vision.config import load_vision_config
 
 WORLD_ANGLE = math.pi / 2
+# The door watch's geometry: the wall's middle looked at (either side of its centre), the
+# fewest of its points in view that count, and the band of the door's line set free once it is
+# seen open (wait_door_open's door_line_m) [m].
+_WATCH_HALF_M, _WATCH_MIN_POINTS, _DOOR_LINE_M = 0.25, 8, 0.8
+
 DEFAULT_PATH = Path(str(resources.files("mazebt.world_model") / "world_model.yaml"))
 
 
@@ -57,6 +63,9 @@ class WorldModelConfig:
     door_search_radius_m: float
     door_search_full_every: int
     door_stand_m: float
+    door_open_share: float
+    door_watch_m: float
+    door_watch_deg: float
     door_side_seen: float
     door_wall_gap_m: float
     vision_doors_every: int
@@ -78,6 +87,7 @@ def _load(path: Path) -> WorldModelConfig:
     top = c.mapping((), data, ["localisation", "compass_gain", "fix_sigma_m", "occupancy",
                                "occupancy_every", "door_merge_m", "door_search_every",
                                "door_search_radius_m", "door_search_full_every", "door_stand_m",
+                               "door_open_share", "door_watch_m", "door_watch_deg",
                                "door_side_seen", "door_wall_gap_m", "vision_doors_every"])
     c.raise_if_any()
     for key in ("localisation", "occupancy"):
@@ -89,6 +99,11 @@ def _load(path: Path) -> WorldModelConfig:
     every = c.integer(("door_search_every",), top["door_search_every"], minimum=1)
     occ_every = c.integer(("occupancy_every",), top["occupancy_every"], minimum=1)
     stand = c.number(("door_stand_m",), top["door_stand_m"], positive=True)
+    open_share = c.number(("door_open_share",), top["door_open_share"], minimum=0.0,
+                          maximum=1.0)
+    watch = c.number(("door_watch_m",), top["door_watch_m"], minimum=0.0)
+    watch_deg = c.number(("door_watch_deg",), top["door_watch_deg"], minimum=0.0,
+                         maximum=90.0)
     radius = c.number(("door_search_radius_m",), top["door_search_radius_m"], positive=True)
     full = c.integer(("door_search_full_every",), top["door_search_full_every"], minimum=1)
     side = c.number(("door_side_seen",), top["door_side_seen"], minimum=0.0, maximum=1.0)
@@ -96,7 +111,8 @@ def _load(path: Path) -> WorldModelConfig:
     vision_every = c.integer(("vision_doors_every",), top["vision_doors_every"], minimum=0)
     c.raise_if_any()
     return WorldModelConfig(top["localisation"], gain, sigma, top["occupancy"], occ_every, merge,
-                            every, radius, full, stand, side, gap, vision_every)
+                            every, radius, full, stand, open_share, watch, watch_deg, side,
+                            gap, vision_every)
 
 
 class WorldModel:
@@ -193,6 +209,7 @@ class WorldModel:
             every = self.config.occupancy_every
             if (self._scans - 1) % every == 0:
                 self.occupancy.integrate(self.pose, scan)
+                self._watch_doors(scan)
                 if self.occupancy.scans % self.config.door_search_every == 0:
                     self._door_due = True
             # The search runs on a tick that did not integrate (when there is one); a search of
@@ -212,6 +229,64 @@ class WorldModel:
             self._note_door(perception)
         self.bb.pose = self.pose
         self.bb.odometry_m = self.odometry_m
+
+    def _watch_doors(self, scan: LaserScan) -> None:
+        """A door candidate whose end wall the scan sees through has opened, whoever asked: its
+        wall cells turn free at once (ten folded scans otherwise, and a robot driving past
+        sees it for a moment) and the node's door opening becomes EXPLORED.
+
+        Seen through: from in front (within ``door_watch_deg`` of the wall's normal: at a
+        grazing angle beams pass beside a wall's cells), at least ``door_open_share`` of the
+        points along the wall's middle 0.5 m that lie in the laser's view, and at least 8 of
+        them, were occupied cells and the beam toward each (and its neighbours) reaches two
+        cells beyond it.
+        """
+        grid, c = self.occupancy, self.config
+        if c.door_open_share <= 0:
+            return
+        x, y, a = self.pose
+        occ = grid.config.occupied_above
+        for node in self.graph.nodes:
+            if self.graph.kind(node) is not JunctionKind.DEAD_END:
+                continue
+            for d, rec in self.graph.openings(node).items():
+                if rec.state is not OpeningState.DOOR:
+                    continue
+                ux, uy = d.unit
+                px, py = self.graph.position(node)
+                wx, wy = px + c.door_stand_m * ux, py + c.door_stand_m * uy
+                dw = math.hypot(wx - x, wy - y)
+                # Seen from in front only: at a grazing angle beams pass beside a wall's cells.
+                if dw > c.door_watch_m or dw < 1e-6 or ((wx - x) * ux + (wy - y) * uy) / dw \
+                        < math.cos(math.radians(c.door_watch_deg)):
+                    continue
+                t = np.arange(-_WATCH_HALF_M, _WATCH_HALF_M + 1e-9, 0.5 * grid.cell_m)
+                qx, qy = wx - uy * t, wy + ux * t
+                iy, ix, inside = grid.cells_of(qx, qy)
+                if not inside.all():
+                    continue
+                wall = grid.log_odds[iy, ix] > occ
+                bearing = np.remainder(np.arctan2(qy - y, qx - x) - a - scan.angle_min,
+                                       2 * math.pi)
+                k = np.rint(bearing / scan.angle_increment).astype(np.intp)
+                seen = wall & (k >= 1) & (k < len(scan.ranges) - 1)
+                if seen.sum() < _WATCH_MIN_POINTS:
+                    continue
+                r = np.where(scan.valid, scan.ranges, np.inf)
+                kk = np.where(seen, k, 1)
+                dist = np.hypot(qx - x, qy - y)
+                through = seen.copy()
+                for j in (-1, 0, 1):
+                    through &= r[kk + j] >= dist + 2 * grid.cell_m
+                if through.sum() < c.door_open_share * seen.sum():
+                    continue
+                # Open: the band of the door's line turns free where seen (as the wait's).
+                along = np.arange(-0.1, 0.35 + 1e-9, 0.5 * grid.cell_m)
+                across = np.arange(-_DOOR_LINE_M, _DOOR_LINE_M + 1e-9, 0.5 * grid.cell_m)
+                aa, bb = np.meshgrid(along, across)
+                grid.clear_seen_through(self.pose, scan, wx + ux * aa - uy * bb,
+                                        wy + uy * aa + ux * bb)
+                self.graph.mark(node, d, OpeningState.EXPLORED)
 
     def _note_door(self, perception: Perception) -> None:
         """Vision's door candidate ahead becomes a door node where the robot would stand."""

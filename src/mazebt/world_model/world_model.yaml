@@ -14,6 +14,14 @@ door_search_radius_m: 2.0  # ... within this of the robot, to bound the cost [m]
 door_search_full_every: 5  # ... and every n-th search over all the grid has seen: a door seen
                            # only from afar (a long corridor ending in it) is a candidate too
 door_stand_m: 0.40    # a door candidate's stand point is this far in front of its end wall [m]
+door_open_share: 0.7  # a candidate's end wall seen through along this share of its middle 0.5 m
+                      # (of the occupied cells in view, 8 at least) has opened, whoever asked:
+                      # its cells turn free at once and the node's door opening is EXPLORED
+                      # (0: off; only the door wait notices a door opening)
+door_watch_m: 3.0     # ... watched within this of the robot [m]
+door_watch_deg: 50.0  # ... and from within this of the wall's normal: at a grazing angle beams
+                      # pass beside a wall's cells (gen_maze_92 saw a corner pocket "open"
+                      # from 3.7 m along the outer wall) [deg]
 door_side_seen: 0.3   # of a grid pocket's side wall, this share must be seen occupied (vision.yaml's
                       # door.wall_seen_fraction is the share that must not be seen free)
 door_wall_gap_m: 0.15 # a pocket's end wall may be unknown this far (a door seen once, from afar) [m]

@@ -20,6 +20,7 @@ from mazebt.robot.messages import STOP
 from mazebt.runs import true_runs
 from mazebt.solving.frontier import plan_to
 from mazebt.vision.perception import JunctionKind, Opening
+from mazebt.world_model.junction_graph import OpeningState
 from mazebt.world_model.frames import transform_points
 
 _PAST_LINE_M = 0.1   # a path end this far past where the door stood is on its far side (its
@@ -37,6 +38,62 @@ class RequestDoor(Leaf):
         self.set("command", STOP)
         self.set("door_request", True)
         return Status.SUCCESS
+
+
+@register
+class AskInPassing(Leaf):
+    """Ask once for each door candidate the robot passes within reach of, its end wall in
+    view; RUNNING always.
+
+    Asking costs one control tick of zero command (the base loses about 0.1 m/s), and the
+    course's door opens for a robot wholly within 1.3 m of it, whatever it is doing. The world
+    model sees a candidate's end wall slide away while it is in view and marks it opened, so
+    the robot need not drive into the pocket, turn, stop and wait to find out. Put it after the
+    task and before the safety guard in a parallel.
+    """
+
+    TYPE = "ask_in_passing"
+    READS = (keys.POSE, keys.GRAPH, keys.ROBOT_CONFIG)
+    WRITES = (keys.COMMAND, keys.DOOR_REQUEST)
+    PARAMS = (Param("reach_m", float, 1.2, "every footprint corner this near the end wall's "
+                    "middle (the course's 1.3 m, less a margin) [m]", minimum=0.0),
+              Param("stand_m", float, 0.4, "a candidate's end wall lies this far beyond its "
+                    "node (world_model.yaml's door_stand_m) [m]", minimum=0.0),
+              Param("view", float, 1.6, "... and at most this far off the heading, so the "
+                    "laser sees it slide [rad]", minimum=0.0))
+
+    def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
+        super().__init__(name, remap, **params)
+        self._asked: set[str] = set()
+
+    def update(self) -> Status:
+        pose, graph, robot = self.get("pose"), self.get("graph"), self.get("robot_config")
+        if pose is None or graph is None or robot is None:
+            return Status.RUNNING
+        x, y, a = pose
+        hx, hy = robot.footprint.length / 2, robot.footprint.width / 2
+        c, s = math.cos(a), math.sin(a)
+        corners = [(x + c * u - s * v, y + s * u + c * v)
+                   for u, v in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy))]
+        for node in graph.nodes:
+            if node in self._asked or graph.kind(node) is not JunctionKind.DEAD_END:
+                continue
+            for d, rec in graph.openings(node).items():
+                if rec.state is not OpeningState.DOOR:
+                    continue
+                px, py = graph.position(node)
+                ux, uy = d.unit
+                wx, wy = px + self.p.stand_m * ux, py + self.p.stand_m * uy
+                if any(math.hypot(wx - qx, wy - qy) > self.p.reach_m for qx, qy in corners):
+                    continue
+                if abs(math.remainder(math.atan2(wy - y, wx - x) - a, math.tau)) > self.p.view:
+                    continue
+                self._asked.add(node)
+                self.set("command", STOP)
+                self.set("door_request", True)
+                self.feedback_message = f"asked in passing at {node}"
+                return Status.RUNNING
+        return Status.RUNNING
 
 
 @register

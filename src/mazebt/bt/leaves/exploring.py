@@ -443,7 +443,14 @@ class DoorTried(Leaf):
             self.feedback_message = "no door candidate was targeted"
             return Status.FAILURE
         node = target.door.node
+        direction = Direction.from_angle(target.door.facing_rad)
+        rec = graph.opening(node, direction)
+        if not self.p.opened and rec is not None and rec.state is OpeningState.EXPLORED:
+            # The world model saw it open already (asked in passing): the wait had nothing left
+            # to see.
+            self.feedback_message = f"{node}: explored (seen opening before the wait)"
+            return Status.SUCCESS
         state = OpeningState.EXPLORED if self.p.opened else OpeningState.DEAD_END
-        graph.mark(node, Direction.from_angle(target.door.facing_rad), state)
+        graph.mark(node, direction, state)
         self.feedback_message = f"{node}: {state.value}"
         return Status.SUCCESS
