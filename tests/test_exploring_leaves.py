@@ -320,14 +320,14 @@ def test_cornered_on_a_frontier_whose_unknown_lies_behind_it_turns_to_look():
     tick(leaf)
     assert w.w.target.kind == "frontier" and w.w.target.xy[0] < 0.0
     tick(leaf)                                   # reached, still there, nothing else: it is
-    assert not leaf.feedback_message.startswith("cornered")    # taken back at first
+    assert not leaf.feedback_message.startswith("looking at the unknown")    # taken back at first
     w.put(time=2.5)
     tick(leaf)                                   # standing there 2 s: look first
-    assert leaf.feedback_message.startswith("cornered: looking")
+    assert leaf.feedback_message.startswith("looking at the unknown")
     assert w.c.command.vx == 0.0 and w.c.command.vy == 0.0 and w.c.command.omega > 0.5
     w.w.pose = (-0.2, 0.0, 3.1)                  # facing it now: the look is over
     tick(leaf)
-    assert not leaf.feedback_message.startswith("cornered")
+    assert not leaf.feedback_message.startswith("looking at the unknown")
 
 
 def test_a_look_the_guard_holds_steps_away_from_the_unknown_then_turns_again():
@@ -338,15 +338,28 @@ def test_a_look_the_guard_holds_steps_away_from_the_unknown_then_turns_again():
     for t in (0.0, 0.1, 2.5, 2.8):
         w.put(time=t)
         tick(leaf)
-    assert leaf.feedback_message.startswith("cornered: looking")    # held, but not for long
+    assert leaf.feedback_message.startswith("looking at the unknown")    # held, but not for long
     w.put(time=3.1)
     tick(leaf)                                   # the turn held 0.5 s: step away, ahead here
-    assert leaf.feedback_message.startswith("cornered: stepping away")
+    assert leaf.feedback_message.startswith("stepping away")
     assert w.c.command.vx > 0.1 and abs(w.c.command.vy) < 0.01 and w.c.command.omega == 0.0
     w.w.pose = (-0.05, 0.0, 0.0)
     w.put(time=4.2)
     tick(leaf)                                   # stepped: turn again
-    assert leaf.feedback_message.startswith("cornered: looking") and w.c.command.omega > 0.5
+    assert leaf.feedback_message.startswith("looking at the unknown") and w.c.command.omega > 0.5
+
+
+def test_held_short_of_a_frontier_whose_unknown_lies_behind_it_looks_before_giving_it_up():
+    # gen_maze_73 (both seeds) drove to and fro between two frontiers at narrow bends, each
+    # given up 0.2 m short when the guard held the turn into the bend.
+    w = World(_dead_end_behind_frontier(), pose=(0.05, 0.0, 0.0))
+    leaf = Explore(stuck_s=4.0)
+    tick(leaf)
+    assert w.w.target.kind == "frontier" and w.w.target.xy[0] < 0.0
+    w.put(time=4.5)                              # held where it stands: stuck
+    tick(leaf)
+    assert leaf.feedback_message.startswith("looking at the unknown")
+    assert w.c.command.vx == 0.0 and w.c.command.vy == 0.0 and abs(w.c.command.omega) > 0.5
 
 
 def test_cornered_on_a_frontier_whose_unknown_is_in_view_it_does_not_look():
@@ -356,7 +369,7 @@ def test_cornered_on_a_frontier_whose_unknown_is_in_view_it_does_not_look():
     tick(leaf)
     w.put(time=2.5)
     tick(leaf)
-    assert not leaf.feedback_message.startswith("cornered")
+    assert not leaf.feedback_message.startswith("looking at the unknown")
 
 
 def test_in_reach_of_a_door_candidate_it_stops_and_asks_without_driving_in_or_turning():

@@ -95,8 +95,10 @@ class Explore(Leaf):
         Param("escape_radius", float, 0.45, "returns nearer than this push the step (none: "
               "it goes straight ahead) [m]",
               minimum=0.0),
-        Param("look_radius_m", float, 0.6, "with nothing left but goals given up, the unknown "
-              "cells next to free ones this near are looked at [m]", minimum=0.0),
+        Param("look_radius_m", float, 0.6, "with nothing left but goals given up, or held "
+              "short of a frontier this near (gen_maze_73: given up 0.2 m short at narrow bends, "
+              "to and fro for 350 s), the unknown cells next to free ones this near are looked "
+              "at [m]", minimum=0.0),
         Param("look_off", float, 1.5, "... when they lie more than this off the heading (toward "
               "the blind cone, where the laser cannot have seen them), the robot turns to face "
               "them before taking the goals back (gen_maze_70 stood 200 s on a frontier whose "
@@ -168,7 +170,15 @@ class Explore(Leaf):
             self._avoid.append((now + self._avoid_for(self._plan.target), self._plan.target.xy))
         if stuck and self._plan is not None:
             self._avoid.append((now + self._avoid_for(self._plan.target), self._plan.target.xy))
-            self._escape_until = now + self.p.escape_s
+            bearing = self._unseen_bearing(grid, pose) if now >= self._look_after and \
+                self._plan.target.kind == "frontier" and \
+                math.dist(pose[:2], self._plan.path[-1]) < self.p.look_radius_m else None
+            if bearing is not None:
+                # Held short of a frontier whose unknown side lies behind (a narrow bend):
+                # look at it before giving it up.
+                self._start_look(now, pose, bearing)
+            else:
+                self._escape_until = now + self.p.escape_s
             self.logger.debug(f"stuck: giving up {self._plan.target.xy} for "
                               f"{self._avoid_for(self._plan.target)} s")
         if now < self._escape_until:
@@ -216,11 +226,7 @@ class Explore(Leaf):
             if bearing is not None:
                 # Cornered, with unknown space beside it that the laser cannot have seen (the
                 # blind cone): look at it before taking the goals back.
-                # The way round is chosen once: near pi the shorter way flips as it turns.
-                err = math.remainder(bearing - pose[2], math.tau)
-                self._look = (now + self.p.look_s, bearing, math.copysign(1.0, err))
-                self._look_stepped, self._look_turn_from = False, now
-                self._look_after = now + self.p.look_every_s
+                self._start_look(now, pose, bearing)
             elif cornered:
                 # Every goal left is one the robot got stuck on: try them again.
                 self._avoid = []
@@ -251,13 +257,13 @@ class Explore(Leaf):
                     v = self.p.look_step_speed
                     self.set("command", BaseReference(v * math.cos(away), v * math.sin(away),
                                                       0.0))
-                    self.feedback_message = "cornered: stepping away from the unknown to turn"
+                    self.feedback_message = "stepping away from the unknown behind to turn"
                     return Status.RUNNING
                 if not held_turn:
                     rate = max(self.p.face_rate, robot.gains.get("k_z", 1.0) * abs(err))
                     self.set("command", BaseReference(
                         0.0, 0.0, way * min(robot.limits.omega_max, rate)))
-                    self.feedback_message = "cornered: looking at the unknown beside it"
+                    self.feedback_message = "looking at the unknown behind"
                     return Status.RUNNING
             self._look = None
             self._planned_at = -math.inf      # plan again now: a way on may show
@@ -317,6 +323,13 @@ class Explore(Leaf):
         self.feedback_message = f"to {target.kind} ({target.xy[0]:.1f}, {target.xy[1]:.1f}), " \
                                 f"{self._plan.length_m:.1f} m"
         return Status.RUNNING
+
+    def _start_look(self, now: float, pose, bearing: float) -> None:
+        # The way round is chosen once: near pi the shorter way flips as it turns.
+        err = math.remainder(bearing - pose[2], math.tau)
+        self._look = (now + self.p.look_s, bearing, math.copysign(1.0, err))
+        self._look_stepped, self._look_turn_from = False, now
+        self._look_after = now + self.p.look_every_s
 
     def _unseen_bearing(self, grid, pose) -> float | None:
         """The map bearing of the unknown cells next to free ones within ``look_radius_m`` of
