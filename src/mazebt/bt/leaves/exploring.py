@@ -109,6 +109,8 @@ class Explore(Leaf):
         Param("look_s", float, 3.0, "... turning at most this long, once in look_every_s [s]",
               minimum=0.0),
         Param("look_every_s", float, 10.0, "see look_s [s]", minimum=0.0),
+        Param("look_held_s", float, 0.5, "the look's turn counts as held by the guard after "
+              "this long without turning [s]", minimum=0.0),
         Param("look_step_s", float, 1.0, "the look's turn held (its sweep reaches the unknown "
               "itself: gen_maze_90, seed 1, 5 % drift, stood 300 s so in a corridor's bend), "
               "step away from the unknown this long first, once [s]", minimum=0.0),
@@ -145,11 +147,8 @@ class Explore(Leaf):
         self._unturned_until = -math.inf
         self._escape_until = -math.inf
         self._held = Stillness(0.02, 0.05)
-        self._look: tuple[float, float, float] | None = None   # (until, bearing, +-1) of a look
+        self._look: _Look | None = None                   # a look at the unknown behind
         self._look_after = -math.inf                      # no new look before this time
-        self._look_step_until = -math.inf                 # stepping away to turn until then
-        self._look_stepped = False                        # ... once a look
-        self._look_turn_from = -math.inf                  # the look's turn (re)started then
         self._cornered_since: float | None = None         # first left only goals given up
 
     def update(self) -> Status:
@@ -236,35 +235,11 @@ class Explore(Leaf):
             self._planned_at = now
             self.set("target", None if self._plan is None else self._plan.target)
         if self._look is not None:
-            until, bearing, way = self._look
-            err = math.remainder(bearing - pose[2], math.tau)
-            if abs(err) > math.pi / 2 and math.copysign(1.0, err) != way:
-                err += way * math.tau                    # keep turning the way it began
-            away = math.remainder(bearing + math.pi - pose[2], math.tau)   # robot frame
-            if now < until and abs(err) > 3 * self.p.face_tolerance:
-                stepping = now < self._look_step_until
-                held_turn = not stepping and held >= 0.5 and now >= self._look_turn_from + 0.5
-                if held_turn and not self._look_stepped and \
-                        abs(away) < motion.safety.blind_bearing - 0.3:
-                    # The turn is held: its sweep reaches the unknown itself. Step away from
-                    # it, toward what the laser sees, then turn again.
-                    self._look_stepped, stepping, held_turn = True, True, False
-                    self._look_step_until = now + self.p.look_step_s
-                    self._look_turn_from = self._look_step_until
-                    self._look = (until + self.p.look_step_s + 0.5, bearing, way)
-                    self._held.restart(now, pose)
-                if stepping:
-                    v = self.p.look_step_speed
-                    self.set("command", BaseReference(v * math.cos(away), v * math.sin(away),
-                                                      0.0))
-                    self.feedback_message = "stepping away from the unknown behind to turn"
-                    return Status.RUNNING
-                if not held_turn:
-                    rate = max(self.p.face_rate, robot.gains.get("k_z", 1.0) * abs(err))
-                    self.set("command", BaseReference(
-                        0.0, 0.0, way * min(robot.limits.omega_max, rate)))
-                    self.feedback_message = "looking at the unknown behind"
-                    return Status.RUNNING
+            cmd = self._look.command(now, pose, held, self.p, robot, motion.safety.blind_bearing)
+            if cmd is not None:
+                self.set("command", cmd)
+                self.feedback_message = self._look.message
+                return Status.RUNNING
             self._look = None
             self._planned_at = -math.inf      # plan again now: a way on may show
         if self._plan is None:
@@ -325,10 +300,7 @@ class Explore(Leaf):
         return Status.RUNNING
 
     def _start_look(self, now: float, pose, bearing: float) -> None:
-        # The way round is chosen once: near pi the shorter way flips as it turns.
-        err = math.remainder(bearing - pose[2], math.tau)
-        self._look = (now + self.p.look_s, bearing, math.copysign(1.0, err))
-        self._look_stepped, self._look_turn_from = False, now
+        self._look = _Look(now, pose, bearing, self.p.look_s)
         self._look_after = now + self.p.look_every_s
 
     def _unseen_bearing(self, grid, pose) -> float | None:
@@ -440,6 +412,47 @@ class Explore(Leaf):
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:
             self.set("command", STOP)
+
+
+class _Look:
+    """One look at the unknown behind the robot (``Explore``'s ``look_*``): turn to face it;
+    if the guard holds the turn (its sweep reaches that unknown), step away from it once,
+    toward what the laser sees, and turn again."""
+
+    def __init__(self, now: float, pose, bearing: float, duration_s: float) -> None:
+        self.until, self.bearing = now + duration_s, bearing
+        # The way round is chosen once: near pi the shorter way flips as it turns.
+        self.way = math.copysign(1.0, math.remainder(bearing - pose[2], math.tau))
+        self.turn_from, self.step_until, self.stepped = now, -math.inf, False
+        self.message = ""
+
+    def command(self, now: float, pose, held: float, p, robot, blind_bearing: float,
+                ) -> BaseReference | None:
+        """This tick's command; None once the look is over (facing it, out of time, or held
+        again after its step)."""
+        err = math.remainder(self.bearing - pose[2], math.tau)
+        if abs(err) > math.pi / 2 and math.copysign(1.0, err) != self.way:
+            err += self.way * math.tau                   # keep turning the way it began
+        away = math.remainder(self.bearing + math.pi - pose[2], math.tau)   # robot frame
+        if now >= self.until or abs(err) <= 3 * p.face_tolerance:
+            return None
+        stepping = now < self.step_until
+        held_turn = not stepping and held >= p.look_held_s and \
+            now >= self.turn_from + p.look_held_s
+        if held_turn and not self.stepped and abs(away) < blind_bearing - 0.3:
+            self.stepped, stepping, held_turn = True, True, False
+            self.step_until = now + p.look_step_s
+            self.turn_from = self.step_until
+            self.until += p.look_step_s + p.look_held_s
+        if stepping:
+            self.message = "stepping away from the unknown behind to turn"
+            v = p.look_step_speed
+            return BaseReference(v * math.cos(away), v * math.sin(away), 0.0)
+        if held_turn:
+            return None
+        self.message = "looking at the unknown behind"
+        rate = max(p.face_rate, robot.gains.get("k_z", 1.0) * abs(err))
+        return BaseReference(0.0, 0.0, self.way * min(robot.limits.omega_max, rate))
 
 
 @register
