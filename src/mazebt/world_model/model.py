@@ -115,6 +115,14 @@ def _load(path: Path) -> WorldModelConfig:
                             gap, vision_every)
 
 
+def door_wall(stand: tuple[float, float], facing: Direction, stand_m: float,
+              ) -> tuple[float, float]:
+    """The middle of a door candidate's end wall: ``stand_m`` (``door_stand_m``) beyond the
+    place to stand, in the direction it faces."""
+    ux, uy = facing.unit
+    return stand[0] + stand_m * ux, stand[1] + stand_m * uy
+
+
 class WorldModel:
     """Pose estimate, odometry path length and junction graph, published on the blackboard.
 
@@ -253,8 +261,7 @@ class WorldModel:
                 if rec.state is not OpeningState.DOOR:
                     continue
                 ux, uy = d.unit
-                px, py = self.graph.position(node)
-                wx, wy = px + c.door_stand_m * ux, py + c.door_stand_m * uy
+                wx, wy = door_wall(self.graph.position(node), d, c.door_stand_m)
                 dw = math.hypot(wx - x, wy - y)
                 # Seen from in front only: at a grazing angle beams pass beside a wall's cells.
                 if dw > c.door_watch_m or dw < 1e-6 or ((wx - x) * ux + (wy - y) * uy) / dw \
@@ -266,26 +273,14 @@ class WorldModel:
                 if not inside.all():
                     continue
                 wall = grid.log_odds[iy, ix] > occ
-                bearing = np.remainder(np.arctan2(qy - y, qx - x) - a - scan.angle_min,
-                                       2 * math.pi)
-                k = np.rint(bearing / scan.angle_increment).astype(np.intp)
-                seen = wall & (k >= 1) & (k < len(scan.ranges) - 1)
-                if seen.sum() < _WATCH_MIN_POINTS:
-                    continue
-                r = np.where(scan.valid, scan.ranges, np.inf)
-                kk = np.where(seen, k, 1)
-                dist = np.hypot(qx - x, qy - y)
-                through = seen.copy()
-                for j in (-1, 0, 1):
-                    through &= r[kk + j] >= dist + 2 * grid.cell_m
-                if through.sum() < c.door_open_share * seen.sum():
+                in_view, through = grid.seen_through(self.pose, scan, qx, qy, 2 * grid.cell_m)
+                seen = wall & in_view
+                if seen.sum() < _WATCH_MIN_POINTS or \
+                        (through & seen).sum() < c.door_open_share * seen.sum():
                     continue
                 # Open: the band of the door's line turns free where seen (as the wait's).
-                along = np.arange(-0.1, 0.35 + 1e-9, 0.5 * grid.cell_m)
-                across = np.arange(-_DOOR_LINE_M, _DOOR_LINE_M + 1e-9, 0.5 * grid.cell_m)
-                aa, bb = np.meshgrid(along, across)
-                grid.clear_seen_through(self.pose, scan, wx + ux * aa - uy * bb,
-                                        wy + uy * aa + ux * bb)
+                grid.clear_band_seen_through(self.pose, scan, (wx, wy), d.angle, (-0.1, 0.35),
+                                             _DOOR_LINE_M)
                 self.graph.mark(node, d, OpeningState.EXPLORED)
 
     def _note_door(self, perception: Perception) -> None:

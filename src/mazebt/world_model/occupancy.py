@@ -166,6 +166,37 @@ class OccupancyGrid:
             return False
         return bool(np.all(self.log_odds[iy, ix] < self.config.free_below))
 
+    @staticmethod
+    def seen_through(pose: tuple[float, float, float], scan: LaserScan, x, y,
+                     beyond_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """For map points (x, y) and ``scan`` taken at map pose ``pose``: which lie in the
+        laser's view (a beam on each side of theirs), and which of those the beam toward them
+        and both its neighbours reach at least ``beyond_m`` past (or return nothing)."""
+        r = np.where(scan.valid, scan.ranges, np.inf)
+        dx, dy = np.asarray(x, dtype=float) - pose[0], np.asarray(y, dtype=float) - pose[1]
+        dist = np.hypot(dx, dy)
+        bearing = np.remainder(np.arctan2(dy, dx) - pose[2] - scan.angle_min, 2 * math.pi)
+        k = np.rint(bearing / scan.angle_increment).astype(np.intp)
+        in_view = (k >= 1) & (k < r.size - 1)
+        k = np.where(in_view, k, 1)
+        through = in_view.copy()
+        for j in (-1, 0, 1):
+            through &= r[k + j] >= dist + beyond_m
+        return in_view, through
+
+    def clear_band_seen_through(self, pose: tuple[float, float, float], scan: LaserScan,
+                                centre: tuple[float, float], heading: float,
+                                along: tuple[float, float], half_width: float) -> int:
+        """:meth:`clear_seen_through` over a band: ``along`` (from, to) metres from ``centre``
+        in direction ``heading``, ``half_width`` either side, sampled at half a cell (a door's
+        line: ``wait_door_open`` and the world model's door watch)."""
+        step = 0.5 * self.cell_m
+        a, b = np.meshgrid(np.arange(along[0], along[1] + 1e-9, step),
+                           np.arange(-half_width, half_width + 1e-9, step))
+        c, s = math.cos(heading), math.sin(heading)
+        return self.clear_seen_through(pose, scan, centre[0] + c * a - s * b,
+                                       centre[1] + s * a + c * b)
+
     def clear_seen_through(self, pose: tuple[float, float, float], scan: LaserScan,
                            x: np.ndarray, y: np.ndarray) -> int:
         """Set the cells holding map points (x, y) that ``scan``, taken at map pose ``pose``,
@@ -176,15 +207,7 @@ class OccupancyGrid:
         wall cell seen many times sits at ``l_max`` and would take ten folded scans to turn
         free once the door has slid away; cells hidden behind walls are left as they are.
         """
-        r = np.where(scan.valid, scan.ranges, np.inf)
-        dx, dy = np.asarray(x, dtype=float) - pose[0], np.asarray(y, dtype=float) - pose[1]
-        dist = np.hypot(dx, dy)
-        bearing = np.remainder(np.arctan2(dy, dx) - pose[2] - scan.angle_min, 2 * math.pi)
-        k = np.rint(bearing / scan.angle_increment).astype(np.intp)
-        through = (k >= 1) & (k < r.size - 1)
-        k = np.where(through, k, 1)
-        for j in (-1, 0, 1):
-            through &= r[k + j] >= dist + self.cell_m
+        _, through = self.seen_through(pose, scan, x, y, self.cell_m)
         iy, ix, inside = self.cells_of(np.asarray(x)[through], np.asarray(y)[through])
         flat = np.unique(iy[inside] * self.n + ix[inside])
         lo = self.log_odds.reshape(-1)

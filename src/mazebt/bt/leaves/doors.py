@@ -22,6 +22,7 @@ from mazebt.solving.frontier import plan_to
 from mazebt.vision.perception import JunctionKind, Opening
 from mazebt.world_model.junction_graph import OpeningState
 from mazebt.world_model.frames import transform_points
+from mazebt.world_model.model import door_wall, load_world_model_config
 
 _PAST_LINE_M = 0.1   # a path end this far past where the door stood is on its far side (its
                      # thickness plus a cell)
@@ -57,33 +58,28 @@ class AskInPassing(Leaf):
     WRITES = (keys.COMMAND, keys.DOOR_REQUEST)
     PARAMS = (Param("reach_m", float, 1.2, "every footprint corner this near the end wall's "
                     "middle (the course's 1.3 m, less a margin) [m]", minimum=0.0),
-              Param("stand_m", float, 0.4, "a candidate's end wall lies this far beyond its "
-                    "node (world_model.yaml's door_stand_m) [m]", minimum=0.0),
               Param("view", float, 1.6, "... and at most this far off the heading, so the "
                     "laser sees it slide [rad]", minimum=0.0))
 
     def __init__(self, name: str | None = None, remap: dict | None = None, **params) -> None:
         super().__init__(name, remap, **params)
         self._asked: set[str] = set()
+        self._stand_m = load_world_model_config().door_stand_m   # where the end wall lies
 
     def update(self) -> Status:
         pose, graph, robot = self.get("pose"), self.get("graph"), self.get("robot_config")
         if pose is None or graph is None or robot is None:
             return Status.RUNNING
         x, y, a = pose
-        hx, hy = robot.footprint.length / 2, robot.footprint.width / 2
         c, s = math.cos(a), math.sin(a)
-        corners = [(x + c * u - s * v, y + s * u + c * v)
-                   for u, v in ((hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy))]
+        corners = [(x + c * u - s * v, y + s * u + c * v) for u, v in robot.footprint.corners()]
         for node in graph.nodes:
             if node in self._asked or graph.kind(node) is not JunctionKind.DEAD_END:
                 continue
             for d, rec in graph.openings(node).items():
                 if rec.state is not OpeningState.DOOR:
                     continue
-                px, py = graph.position(node)
-                ux, uy = d.unit
-                wx, wy = px + self.p.stand_m * ux, py + self.p.stand_m * uy
+                wx, wy = door_wall(graph.position(node), d, self._stand_m)
                 if any(math.hypot(wx - qx, wy - qy) > self.p.reach_m for qx, qy in corners):
                     continue
                 if abs(math.remainder(math.atan2(wy - y, wx - x) - a, math.tau)) > self.p.view:
@@ -219,13 +215,9 @@ class WaitDoorOpen(Leaf):
         if grid is None or scan is None or pose is None or toward is None or \
                 not self._door_seen() or self.p.door_line_m <= 0:
             return
-        step = 0.5 * grid.cell_m
-        along = np.arange(max(0.0, self._front0 - 0.1), self._front0 + self.p.opened_by + 1e-9,
-                          step)
-        across = np.arange(-self.p.door_line_m, self.p.door_line_m + 1e-9, step)
-        a, b = np.meshgrid(along, across)
-        c, s = math.cos(toward), math.sin(toward)
-        grid.clear_seen_through(pose, scan, pose[0] + c * a - s * b, pose[1] + s * a + c * b)
+        grid.clear_band_seen_through(pose, scan, pose[:2], toward,
+                                     (max(0.0, self._front0 - 0.1),
+                                      self._front0 + self.p.opened_by), self.p.door_line_m)
 
     def _opened(self, now: float, how: str) -> Status:
         """The door was seen opening (``how``): SUCCESS once the map sees the way through (or

@@ -13,6 +13,7 @@ import dataclasses
 import math
 
 import numpy as np
+from scipy import ndimage
 
 from py_trees.common import Status
 
@@ -27,6 +28,9 @@ from mazebt.solving.frontier import DoorSite, Plan, load_frontier_config, plan
 from mazebt.vision.perception import JunctionKind
 from mazebt.world_model.junction_graph import Direction, OpeningState
 from mazebt.world_model.occupancy import FREE, UNKNOWN
+
+
+_CROSS = ndimage.generate_binary_structure(2, 1)     # 4-neighbours
 
 
 def door_sites(graph, exclude=frozenset(), state=OpeningState.DOOR) -> tuple[DoorSite, ...]:
@@ -314,10 +318,8 @@ class Explore(Leaf):
         if iy1 <= iy0 or ix1 <= ix0:
             return None
         cls = grid.classes((iy0, iy1, ix0, ix1))
-        free = np.pad(cls == FREE, 1)
         # Not the unknown inside and behind walls: only where free space runs into unknown.
-        edge = (cls == UNKNOWN) & (free[:-2, 1:-1] | free[2:, 1:-1] | free[1:-1, :-2]
-                                   | free[1:-1, 2:])
+        edge = (cls == UNKNOWN) & ndimage.binary_dilation(cls == FREE, structure=_CROSS)
         iy, ix = np.nonzero(edge)
         x, y = grid.centre_of(iy + iy0, ix + ix0)
         dx, dy = x - pose[0], y - pose[1]
