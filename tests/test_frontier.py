@@ -143,6 +143,10 @@ def test_bad_config_is_a_user_error(tmp_path: Path):
     bad.write_text(src.read_text().replace("clearance_pref_m: 0.40", "clearance_pref_m: 0.1"))
     with pytest.raises(UserError, match="clearance_pref_m"):
         load_frontier_config(bad)
+    bad.write_text(src.read_text().replace("door_enclosed_side_seen: 0.5",
+                                           "door_enclosed_side_seen: 50"))
+    with pytest.raises(UserError, match="door_enclosed_side_seen.*fraction"):
+        load_frontier_config(bad)
 
 
 def test_block_classes_and_clearance_match_a_plain_reduction():
@@ -293,3 +297,66 @@ def test_the_way_to_a_frontier_seen_out_through_the_exit_goes_on_beyond_the_outl
     off = dataclasses.replace(load_frontier_config(), outside_out_m=0.0)
     assert plan(g, (2.0, 0.0), 0.0, config=off).path[-1][0] < 3.5
 
+
+
+def _corridor_and_walled_room(hole_m: float = 0.0, seen_through: bool = False,
+                              far_wall: bool = True):
+    """A corridor x -2..2 closed at both ends; west of it a room x -3.5..-2 walled on every
+    side whose inside is unknown. Its east wall, the corridor's end wall, has a hole ``hole_m``
+    wide; with ``seen_through``, the laser saw free ground inside the room through a gap;
+    without ``far_wall`` its west wall, a side of the outline, was not seen."""
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 0.6)
+    paint(g, 2.0, -0.3, 2.05, 0.3, OCC_L)
+    paint(g, -3.55, 0.8, -2.0, 0.85, OCC_L)
+    paint(g, -3.55, -0.85, -2.0, -0.8, OCC_L)
+    if far_wall:
+        paint(g, -3.55, -0.85, -3.5, 0.85, OCC_L)
+    paint(g, -2.05, -0.85, -2.0, 0.85, OCC_L)
+    if hole_m > 0:
+        paint(g, -2.05, -hole_m / 2, -2.0, hole_m / 2, FREE_L)
+    if seen_through:
+        paint(g, -3.3, 0.2, -2.6, 0.6, FREE_L)
+    return g, DoorSite("w", (-1.6, 0.0), math.pi), DoorSite("e", (1.65, 0.0), 0.0)
+
+
+def test_a_door_onto_walled_in_unknown_comes_before_a_nearer_one():
+    # Every place of a maze is reachable: unknown space walled in on every side lies behind a
+    # door. The west candidate leads into it; the east one is 1.15 m nearer.
+    g, west, east = _corridor_and_walled_room()
+    cfg = load_frontier_config()
+    assert cfg.door_enclosed_bonus_m > 1.2
+    assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=cfg).target.door is west
+    off = dataclasses.replace(cfg, door_enclosed_bonus_m=0.0)
+    assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=off).target.door is east
+    # Smaller than the least area that counts: no preference.
+    small = dataclasses.replace(cfg, door_enclosed_min_m2=3.0)
+    assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=small).target.door is east
+
+
+def test_free_ground_seen_through_a_gap_leaves_the_room_walled_in():
+    # Seen past a door panel's edge: free cells inside, but none the robot's free space reaches.
+    g, west, east = _corridor_and_walled_room(seen_through=True)
+    assert plan(g, (0.6, 0.0), 0.0, doors=(west, east)).target.door is west
+
+
+@pytest.mark.parametrize("hole_m, enclosed", [(0.1, True), (0.5, False)])
+def test_a_hole_in_the_wall_opens_the_room_only_when_wider_than_a_grazing_gap(hole_m, enclosed):
+    # A beam grazing a wall leaves holes a cell or two wide in it; a wider hole onto the
+    # robot's free space is a frontier into the room, not a door.
+    g, west, east = _corridor_and_walled_room(hole_m)
+    cfg = load_frontier_config()
+    assert cfg.door_enclosed_gap_m == pytest.approx(0.2)
+    target = plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=cfg).target
+    assert (target.door is west) == enclosed
+
+
+def test_unknown_reaching_a_side_of_the_outline_not_seen_as_wall_is_not_walled_in():
+    # The room's west wall, a side of the box of the walls seen, unseen: the unknown may go on
+    # beyond it (the outer wall not seen yet), so it is not known to lie behind a door.
+    g, west, east = _corridor_and_walled_room(far_wall=False)
+    cfg = load_frontier_config()
+    assert cfg.door_enclosed_side_seen == pytest.approx(0.5)
+    assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=cfg).target.door is east
+    trusting = dataclasses.replace(cfg, door_enclosed_side_seen=0.0)
+    assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=trusting).target.door is west

@@ -67,6 +67,10 @@ class FrontierConfig:
     door_cost_m: float
     door_known_cost_m: float
     door_beyond_m: float
+    door_enclosed_bonus_m: float
+    door_enclosed_min_m2: float
+    door_enclosed_gap_m: float
+    door_enclosed_side_seen: float
     near_side_cost_m: float
     outside_bonus_m: float
     outside_margin_m: float
@@ -80,9 +84,10 @@ class FrontierConfig:
 
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
-            "door_beyond_m", "near_side_cost_m", "outside_bonus_m",
-            "outside_margin_m", "outside_out_m", "outside_reach_m", "outward_bias",
-            "start_search_m", "path_step_m", "avoid_m")
+            "door_beyond_m", "door_enclosed_bonus_m", "door_enclosed_min_m2",
+            "door_enclosed_gap_m", "door_enclosed_side_seen", "near_side_cost_m",
+            "outside_bonus_m", "outside_margin_m", "outside_out_m", "outside_reach_m",
+            "outward_bias", "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -106,6 +111,8 @@ def _load(path: Path) -> FrontierConfig:
         c.fail(("clearance_pref_m",), "must be larger than clearance_min_m")
     if values["path_step_m"] <= 0:
         c.fail(("path_step_m",), "must be positive")
+    if values["door_enclosed_side_seen"] > 1:
+        c.fail(("door_enclosed_side_seen",), "is a fraction: at most 1")
     c.raise_if_any()
     return FrontierConfig(**values)
 
@@ -266,6 +273,11 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 score -= cfg.outside_bonus_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab]),
                                               outside=lab in outside), cell))
+    enclosed = _enclosed_unknown(cls, np.isfinite(dist).reshape(rows, cols), box,
+                                 cfg.door_enclosed_min_m2 / lat.h ** 2,
+                                 int(round(cfg.door_enclosed_gap_m / (2 * lat.h))),
+                                 cfg.door_enclosed_side_seen) \
+        if doors and cfg.door_enclosed_bonus_m > 0 else None
     for door in doors:
         if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
             continue
@@ -275,6 +287,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         score = float(dist[cell]) + cfg.door_cost_m + \
             cfg.door_known_cost_m * _known_beyond(cls, lat, door, cfg.door_beyond_m) + \
             near_side(cell) + outward(door.xy)
+        if enclosed is not None and _strip(enclosed, lat, door, cfg.door_beyond_m).any():
+            score -= cfg.door_enclosed_bonus_m
         if previous is not None and previous.door is not None and \
                 previous.door.node == door.node:
             score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
@@ -485,6 +499,20 @@ def _known_beyond(cls: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float
     ``0.55 + depth_m`` ahead of that place, 0.4 m wide, is what an opened door would show.
     Where it is already known (seen from elsewhere, or walls), the door leads nowhere new.
     """
+    strip = _strip(cls, lat, door, depth_m)
+    # Cells outside the window were never touched by a beam: unknown.
+    return 0.0 if strip.size == 0 else \
+        float(np.count_nonzero(strip != UNKNOWN)) / _strip_cells(lat, depth_m)
+
+
+def _strip_cells(lat: _Lattice, depth_m: float) -> int:
+    return len(np.arange(0.55, 0.55 + depth_m + 1e-9, lat.h)) * \
+        len(np.arange(-0.2, 0.2 + 1e-9, lat.h))
+
+
+def _strip(values: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float) -> np.ndarray:
+    """The values of the lattice cells behind a door candidate's end wall (``_known_beyond``'s
+    strip) that lie inside the lattice."""
     c, s = math.cos(door.facing_rad), math.sin(door.facing_rad)
     along = np.arange(0.55, 0.55 + depth_m + 1e-9, lat.h)
     across = np.arange(-0.2, 0.2 + 1e-9, lat.h)
@@ -494,10 +522,52 @@ def _known_beyond(cls: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float
     ix = np.floor((x - lat.x0) / lat.h).astype(np.intp)
     iy = np.floor((y - lat.y0) / lat.h).astype(np.intp)
     inside = (ix >= 0) & (ix < lat.cols) & (iy >= 0) & (iy < lat.rows)
-    if not inside.any():
-        return 0.0
-    # Cells outside the window were never touched by a beam: unknown.
-    return float(np.count_nonzero(cls[iy[inside], ix[inside]] != UNKNOWN)) / a.size
+    return values[iy[inside], ix[inside]]
+
+
+def _enclosed_unknown(cls: np.ndarray, reached: np.ndarray,
+                      box: tuple[int, int, int, int] | None, min_cells: float,
+                      close: int, side_seen: float) -> np.ndarray | None:
+    """Cells of the regions inside the outline that the robot's free space does not border,
+    of at least ``min_cells`` cells; None when there are none.
+
+    Every place of a maze can be reached, so space walled in on every side, with no frontier
+    into it, lies behind a door (or inside a closed island). The outline is the box of the
+    occupied cells; a region reaching a side of it that is less than ``side_seen`` wall is
+    open (that side may not be the outer wall yet). The walls are
+    grown by ``close`` cells first, so that the holes beams grazing a wall leave in it still
+    close it. The robot's free space is every free cell
+    connected (4-connected, walls excepted) to a cell it can drive to (``reached``); free cells
+    seen through a gap beyond a wall (past a door panel's edge) belong to the region they lie in.
+    """
+    if box is None:
+        return None
+    r0, r1, c0, c1 = box
+    wall = cls == OCCUPIED
+    if close > 0:
+        wall = ndimage.binary_dilation(wall, structure=np.ones((3, 3), dtype=bool),
+                                       iterations=close)
+    free = (cls == FREE) & ~wall
+    parts, _ = ndimage.label(free, structure=_CROSS)
+    ours = np.isin(parts, np.unique(parts[reached & free]))
+    ours &= parts > 0
+    region = np.zeros(cls.shape, dtype=bool)
+    region[r0:r1 + 1, c0:c1 + 1] = ~wall[r0:r1 + 1, c0:c1 + 1] & ~ours[r0:r1 + 1, c0:c1 + 1]
+    labels, n = ndimage.label(region, structure=_CROSS)
+    if n == 0:
+        return None
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+    open_ = np.zeros(n + 1, dtype=bool)
+    open_[0] = True
+    open_[labels[ndimage.binary_dilation(ours, structure=_CROSS)]] = True
+    # A side of the outline mostly not seen as wall may not be the outer wall: what reaches it
+    # may go on beyond (gen_maze_41: unknown above inner walls, the outer wall not yet seen).
+    for edge in ((r0, slice(c0, c1 + 1)), (r1, slice(c0, c1 + 1)), (slice(r0, r1 + 1), c0),
+                 (slice(r0, r1 + 1), c1)):
+        if wall[edge].mean() < side_seen:
+            open_[labels[edge]] = True
+    keep = (~open_) & (sizes >= min_cells)
+    return keep[labels] if keep.any() else None
 
 
 def _far_side(cls: np.ndarray, trav: np.ndarray, lat: _Lattice,

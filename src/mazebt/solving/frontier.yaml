@@ -20,6 +20,15 @@ door_cost_m: 1.0          # a door candidate competes with frontiers at this ext
 door_known_cost_m: 20.0   # ... plus this times the fraction of the strip behind its end wall
                           # already seen: a door onto known space leads nowhere new, try it last [m]
 door_beyond_m: 1.0        # depth of that strip [m]
+door_enclosed_bonus_m: 10.0  # a door candidate whose strip reaches unknown space walled in on every
+                          # side (inside the outline, no free cell beside it: every place of a
+                          # maze is reachable, so it lies behind a door) costs this much less [m]
+door_enclosed_min_m2: 0.5 # ... when that walled-in unknown is at least this large [m^2]
+door_enclosed_gap_m: 0.2  # ... and holes in walls up to this wide count as wall: beams grazing a
+                          # wall leave holes in it, and a frontier in one opened the unknown [m]
+door_enclosed_side_seen: 0.5 # ... and it reaches no side of the outline (the box of the walls
+                          # seen) that is less than this fraction wall: such a side may not be
+                          # the outer wall yet, and the unknown may go on beyond it [0..1]
 near_side_cost_m: 10.0    # once a door has opened, frontiers and door candidates on its near side
                           # (not reached through it) cost this much extra [m]: the course's one
                           # door leads on; exploring the near side first cost half the time of
