@@ -143,9 +143,9 @@ def test_bad_config_is_a_user_error(tmp_path: Path):
     bad.write_text(src.read_text().replace("clearance_pref_m: 0.40", "clearance_pref_m: 0.1"))
     with pytest.raises(UserError, match="clearance_pref_m"):
         load_frontier_config(bad)
-    bad.write_text(src.read_text().replace("door_enclosed_side_seen: 0.5",
-                                           "door_enclosed_side_seen: 50"))
-    with pytest.raises(UserError, match="door_enclosed_side_seen.*fraction"):
+    bad.write_text(src.read_text().replace("outline_side_seen: 0.5",
+                                           "outline_side_seen: 50"))
+    with pytest.raises(UserError, match="outline_side_seen.*fraction"):
         load_frontier_config(bad)
 
 
@@ -356,7 +356,59 @@ def test_unknown_reaching_a_side_of_the_outline_not_seen_as_wall_is_not_walled_i
     # beyond it (the outer wall not seen yet), so it is not known to lie behind a door.
     g, west, east = _corridor_and_walled_room(far_wall=False)
     cfg = load_frontier_config()
-    assert cfg.door_enclosed_side_seen == pytest.approx(0.5)
+    assert cfg.outline_side_seen == pytest.approx(0.5)
     assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=cfg).target.door is east
-    trusting = dataclasses.replace(cfg, door_enclosed_side_seen=0.0)
+    trusting = dataclasses.replace(cfg, outline_side_seen=0.0)
     assert plan(g, (0.6, 0.0), 0.0, doors=(west, east), config=trusting).target.door is west
+
+
+def test_a_door_candidate_on_the_outer_wall_comes_after_one_inside():
+    # A closed corridor x -3..3 whose south wall, 6 m long, is a side of the outline: a
+    # candidate facing it has the outer wall for its end wall, and behind it the outside.
+    g = grid()
+    corridor_x(g, -3.0, 3.0, 0.0, 0.6)
+    paint(g, -3.05, -0.3, -3.0, 0.3, OCC_L)
+    paint(g, 3.0, -0.3, 3.05, 0.3, OCC_L)
+    outer = DoorSite("s", (-0.5, 0.0), -math.pi / 2)
+    inner = DoorSite("e", (2.6, 0.0), 0.0)   # the east end: a side of the outline, 0.7 m long
+    cfg = load_frontier_config()
+    assert cfg.door_outside_cost_m == pytest.approx(5.0)
+    assert plan(g, (-0.5, 0.0), 0.0, doors=(outer, inner), config=cfg).target.door is inner
+    off = dataclasses.replace(cfg, door_outside_cost_m=0.0)
+    assert plan(g, (-0.5, 0.0), 0.0, doors=(outer, inner), config=off).target.door is outer
+
+
+def test_a_short_side_of_the_outline_is_not_taken_for_the_outer_wall():
+    # A closed corridor 1.5 m long: its south wall is a side of what was seen, too short to
+    # tell the outer wall from any corridor's wall.
+    g = grid()
+    corridor_x(g, -0.75, 0.75, 0.0, 0.6)
+    paint(g, -0.8, -0.3, -0.75, 0.3, OCC_L)
+    paint(g, 0.75, -0.3, 0.8, 0.3, OCC_L)
+    door = DoorSite("s", (0.0, 0.0), -math.pi / 2)
+    cfg = load_frontier_config()
+    assert cfg.door_outside_wall_m == pytest.approx(2.0)
+    plain = plan(g, (0.3, 0.0), 0.0, doors=(door,), config=cfg).target
+    shorter = dataclasses.replace(cfg, door_outside_wall_m=1.0)
+    outside = plan(g, (0.3, 0.0), 0.0, doors=(door,), config=shorter).target
+    assert outside.cost_m - plain.cost_m == pytest.approx(cfg.door_outside_cost_m)
+
+
+def test_inner_walls_in_line_with_a_gap_between_are_not_the_outer_wall():
+    # The corridor's south wall, a side of the outline, broken by a 0.6 m opening at x -1.6..-1:
+    # west of it 1.45 m of wall, east of it 4 m. Only a candidate on the long stretch is taken
+    # to face the outer wall.
+    g = grid()
+    corridor_x(g, -3.0, 3.0, 0.0, 0.6)
+    paint(g, -3.05, -0.3, -3.0, 0.3, OCC_L)
+    paint(g, 3.0, -0.3, 3.05, 0.3, OCC_L)
+    paint(g, -1.6, -0.35, -1.0, -0.3, FREE_L)
+    cfg = load_frontier_config()
+    off = dataclasses.replace(cfg, door_outside_cost_m=0.0)
+    gap = tuple((x, -0.2) for x in np.arange(-1.7, -0.85, 0.1))     # its frontier: not a target
+    for x, outer in ((-2.3, False), (1.0, True)):
+        door = DoorSite("s", (x, 0.0), -math.pi / 2)
+        on, flat = (plan(g, (0.0, 0.0), 0.0, doors=(door,), config=c, avoid=gap).target
+                    for c in (cfg, off))
+        assert on.door is door and flat.door is door
+        assert on.cost_m - flat.cost_m == pytest.approx(cfg.door_outside_cost_m if outer else 0.0)

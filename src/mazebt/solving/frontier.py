@@ -70,7 +70,9 @@ class FrontierConfig:
     door_enclosed_bonus_m: float
     door_enclosed_min_m2: float
     door_enclosed_gap_m: float
-    door_enclosed_side_seen: float
+    outline_side_seen: float
+    door_outside_cost_m: float
+    door_outside_wall_m: float
     near_side_cost_m: float
     outside_bonus_m: float
     outside_margin_m: float
@@ -85,9 +87,10 @@ class FrontierConfig:
 _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_m",
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
             "door_beyond_m", "door_enclosed_bonus_m", "door_enclosed_min_m2",
-            "door_enclosed_gap_m", "door_enclosed_side_seen", "near_side_cost_m",
-            "outside_bonus_m", "outside_margin_m", "outside_out_m", "outside_reach_m",
-            "outward_bias", "start_search_m", "path_step_m", "avoid_m")
+            "door_enclosed_gap_m", "outline_side_seen", "door_outside_cost_m",
+            "door_outside_wall_m", "near_side_cost_m", "outside_bonus_m", "outside_margin_m",
+            "outside_out_m", "outside_reach_m", "outward_bias", "start_search_m", "path_step_m",
+            "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -111,8 +114,8 @@ def _load(path: Path) -> FrontierConfig:
         c.fail(("clearance_pref_m",), "must be larger than clearance_min_m")
     if values["path_step_m"] <= 0:
         c.fail(("path_step_m",), "must be positive")
-    if values["door_enclosed_side_seen"] > 1:
-        c.fail(("door_enclosed_side_seen",), "is a fraction: at most 1")
+    if values["outline_side_seen"] > 1:
+        c.fail(("outline_side_seen",), "is a fraction: at most 1")
     c.raise_if_any()
     return FrontierConfig(**values)
 
@@ -273,11 +276,11 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 score -= cfg.outside_bonus_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab]),
                                               outside=lab in outside), cell))
-    enclosed = _enclosed_unknown(cls, np.isfinite(dist).reshape(rows, cols), box,
-                                 cfg.door_enclosed_min_m2 / lat.h ** 2,
-                                 int(round(cfg.door_enclosed_gap_m / (2 * lat.h))),
-                                 cfg.door_enclosed_side_seen) \
-        if doors and cfg.door_enclosed_bonus_m > 0 else None
+    outline = _outline(cls, box, int(round(cfg.door_enclosed_gap_m / (2 * lat.h)))) \
+        if doors else None
+    enclosed = _enclosed_unknown(cls, np.isfinite(dist).reshape(rows, cols), outline,
+                                 cfg.door_enclosed_min_m2 / lat.h ** 2, cfg.outline_side_seen) \
+        if outline is not None and cfg.door_enclosed_bonus_m > 0 else None
     for door in doors:
         if any(math.dist(door.xy, q) < cfg.avoid_m for q in avoid):
             continue
@@ -289,6 +292,10 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             near_side(cell) + outward(door.xy)
         if enclosed is not None and _strip(enclosed, lat, door, cfg.door_beyond_m).any():
             score -= cfg.door_enclosed_bonus_m
+        if outline is not None and cfg.door_outside_cost_m > 0 and \
+                _behind_outer_wall(outline, lat, door, cfg.outline_side_seen,
+                                   cfg.door_outside_wall_m):
+            score += cfg.door_outside_cost_m
         if previous is not None and previous.door is not None and \
                 previous.door.node == door.node:
             score -= cfg.keep_goal_m        # the door already aimed at: kept like a frontier
@@ -525,28 +532,55 @@ def _strip(values: np.ndarray, lat: _Lattice, door: DoorSite, depth_m: float) ->
     return values[iy[inside], ix[inside]]
 
 
-def _enclosed_unknown(cls: np.ndarray, reached: np.ndarray,
-                      box: tuple[int, int, int, int] | None, min_cells: float,
-                      close: int, side_seen: float) -> np.ndarray | None:
-    """Cells of the regions inside the outline that the robot's free space does not border,
-    of at least ``min_cells`` cells; None when there are none.
+@dataclass(frozen=True)
+class _Outline:
+    """The maze's outline as far as walls were seen: the box ``(row0, row1, col0, col1)`` of
+    the occupied lattice cells, the walls grown by the gap closed (``wall``), and the fraction
+    of each side of the box (south, north, west, east) that is wall (``sides``)."""
 
-    Every place of a maze can be reached, so space walled in on every side, with no frontier
-    into it, lies behind a door (or inside a closed island). The outline is the box of the
-    occupied cells; a region reaching a side of it that is less than ``side_seen`` wall is
-    open (that side may not be the outer wall yet). The walls are
-    grown by ``close`` cells first, so that the holes beams grazing a wall leave in it still
-    close it. The robot's free space is every free cell
-    connected (4-connected, walls excepted) to a cell it can drive to (``reached``); free cells
-    seen through a gap beyond a wall (past a door panel's edge) belong to the region they lie in.
-    """
+    box: tuple[int, int, int, int]
+    wall: np.ndarray
+    sides: dict[str, float]
+
+    def edge(self, side: str) -> tuple:
+        return _edge(self.box, side)
+
+
+def _edge(box: tuple[int, int, int, int], side: str) -> tuple:
+    """The index of one side's row or column of ``box``: ``"S"``, ``"N"``, ``"W"`` or ``"E"``."""
+    r0, r1, c0, c1 = box
+    return {"S": (r0, slice(c0, c1 + 1)), "N": (r1, slice(c0, c1 + 1)),
+            "W": (slice(r0, r1 + 1), c0), "E": (slice(r0, r1 + 1), c1)}[side]
+
+
+def _outline(cls: np.ndarray, box: tuple[int, int, int, int] | None,
+             close: int) -> _Outline | None:
+    """The outline of the walls seen (None before any), walls grown by ``close`` cells so that
+    the holes beams grazing a wall leave in it still close it."""
     if box is None:
         return None
-    r0, r1, c0, c1 = box
     wall = cls == OCCUPIED
     if close > 0:
         wall = ndimage.binary_dilation(wall, structure=np.ones((3, 3), dtype=bool),
                                        iterations=close)
+    return _Outline(box, wall, {k: float(wall[_edge(box, k)].mean()) for k in "SNWE"})
+
+
+def _enclosed_unknown(cls: np.ndarray, reached: np.ndarray, outline: _Outline,
+                      min_cells: float, side_seen: float) -> np.ndarray | None:
+    """Cells of the regions inside the outline that the robot's free space does not border,
+    of at least ``min_cells`` cells; None when there are none.
+
+    Every place of a maze can be reached, so space walled in on every side, with no frontier
+    into it, lies behind a door (or inside a closed island). A region reaching a side of the
+    outline that is less than ``side_seen`` wall is open: that side may not be the outer wall
+    yet (gen_maze_41: unknown above inner walls, the outer wall not seen). The robot's free
+    space is every free cell connected (4-connected, walls excepted) to a cell it can drive to
+    (``reached``); free cells seen through a gap beyond a wall (past a door panel's edge) belong
+    to the region they lie in.
+    """
+    r0, r1, c0, c1 = outline.box
+    wall = outline.wall
     free = (cls == FREE) & ~wall
     parts, _ = ndimage.label(free, structure=_CROSS)
     ours = np.isin(parts, np.unique(parts[reached & free]))
@@ -560,14 +594,37 @@ def _enclosed_unknown(cls: np.ndarray, reached: np.ndarray,
     open_ = np.zeros(n + 1, dtype=bool)
     open_[0] = True
     open_[labels[ndimage.binary_dilation(ours, structure=_CROSS)]] = True
-    # A side of the outline mostly not seen as wall may not be the outer wall: what reaches it
-    # may go on beyond (gen_maze_41: unknown above inner walls, the outer wall not yet seen).
-    for edge in ((r0, slice(c0, c1 + 1)), (r1, slice(c0, c1 + 1)), (slice(r0, r1 + 1), c0),
-                 (slice(r0, r1 + 1), c1)):
-        if wall[edge].mean() < side_seen:
-            open_[labels[edge]] = True
+    for side, seen in outline.sides.items():
+        if seen < side_seen:
+            open_[labels[outline.edge(side)]] = True
     keep = (~open_) & (sizes >= min_cells)
     return keep[labels] if keep.any() else None
+
+
+def _behind_outer_wall(outline: _Outline, lat: _Lattice, door: DoorSite, side_seen: float,
+                       wall_m: float) -> bool:
+    """Whether a door candidate's end wall is the outer wall: the strip's first row behind it
+    lies beyond a side of the outline that is at least ``side_seen`` wall, and the end wall is
+    part of one straight wall along that side at least ``wall_m`` long. Inner walls in line at
+    the edge of what was seen leave gaps between them (gen_maze_51: the real door, at the edge,
+    waited 60 s); the outer wall runs on. A door leads on inside the maze; behind the outer wall
+    is the outside."""
+    c, s = math.cos(door.facing_rad), math.sin(door.facing_rad)
+    iy, ix = lat.cell(door.xy[0] + 0.65 * c, door.xy[1] + 0.65 * s)
+    r0, r1, c0, c1 = outline.box
+    side = "E" if c > 0.7 else "W" if c < -0.7 else "N" if s > 0.7 else "S"
+    beyond = {"E": ix > c1, "W": ix < c0, "N": iy > r1, "S": iy < r0}[side]
+    if not beyond or outline.sides[side] < side_seen:
+        return False
+    line = outline.wall[outline.edge(side)]
+    at = (iy - r0) if side in "EW" else (ix - c0)
+    at = int(np.clip(at, 0, len(line) - 1))
+    if not line[at]:
+        return False
+    gaps = np.flatnonzero(~line)
+    lo = gaps[gaps < at].max(initial=-1) + 1
+    hi = gaps[gaps > at].min(initial=len(line))
+    return (hi - lo) * lat.h >= wall_m
 
 
 def _far_side(cls: np.ndarray, trav: np.ndarray, lat: _Lattice,

@@ -26,9 +26,15 @@ door_enclosed_bonus_m: 10.0  # a door candidate whose strip reaches unknown spac
 door_enclosed_min_m2: 0.5 # ... when that walled-in unknown is at least this large [m^2]
 door_enclosed_gap_m: 0.2  # ... and holes in walls up to this wide count as wall: beams grazing a
                           # wall leave holes in it, and a frontier in one opened the unknown [m]
-door_enclosed_side_seen: 0.5 # ... and it reaches no side of the outline (the box of the walls
-                          # seen) that is less than this fraction wall: such a side may not be
-                          # the outer wall yet, and the unknown may go on beyond it [0..1]
+outline_side_seen: 0.5    # a side of the outline (the box of the walls seen) less than this
+                          # fraction wall is not taken for the outer wall: walled-in unknown
+                          # reaching it may go on beyond it, a candidate facing it is inside [0..1]
+door_outside_cost_m: 5.0  # a door candidate whose end wall is the outer wall costs this much more:
+                          # a door leads on inside the maze. Modest, since a long inner wall at the
+                          # edge of what was seen looks the same (gen_maze_42; 20 m lost more) [m]
+door_outside_wall_m: 2.0  # ... when its end wall is part of one straight wall along that side at
+                          # least this long: inner walls in line at the edge of what was seen
+                          # leave gaps between them, the outer wall runs on [m]
 near_side_cost_m: 10.0    # once a door has opened, frontiers and door candidates on its near side
                           # (not reached through it) cost this much extra [m]: the course's one
                           # door leads on; exploring the near side first cost half the time of
