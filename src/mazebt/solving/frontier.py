@@ -277,7 +277,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab]),
                                               outside=lab in outside), cell))
     outline = _outline(cls, box, int(round(cfg.door_enclosed_gap_m / (2 * lat.h)))) \
-        if doors else None
+        if doors and (cfg.door_enclosed_bonus_m > 0 or cfg.door_outside_cost_m > 0) else None
     enclosed = _enclosed_unknown(cls, np.isfinite(dist).reshape(rows, cols), outline,
                                  cfg.door_enclosed_min_m2 / lat.h ** 2, cfg.outline_side_seen) \
         if outline is not None and cfg.door_enclosed_bonus_m > 0 else None
