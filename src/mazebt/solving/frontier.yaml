@@ -21,8 +21,9 @@ door_known_cost_m: 20.0   # ... plus this times the fraction of the strip behind
                           # already seen: a door onto known space leads nowhere new, try it last [m]
 door_beyond_m: 1.0        # depth of that strip [m]
 door_enclosed_bonus_m: 10.0  # a door candidate whose strip reaches unknown space walled in on every
-                          # side (inside the outline, no free cell beside it: every place of a
-                          # maze is reachable, so it lies behind a door) costs this much less [m]
+                          # side (inside the outline, not bordered by the free space the robot
+                          # can reach: every place of a maze is reachable, so it lies behind a
+                          # door) costs this much less [m]
 door_enclosed_min_m2: 0.5 # ... when that walled-in unknown is at least this large [m^2]
 door_enclosed_gap_m: 0.2  # ... and holes in walls up to this wide count as wall: beams grazing a
                           # wall leave holes in it, and a frontier in one opened the unknown [m]
