@@ -412,3 +412,37 @@ def test_inner_walls_in_line_with_a_gap_between_are_not_the_outer_wall():
                     for c in (cfg, off))
         assert on.door is door and flat.door is door
         assert on.cost_m - flat.cost_m == pytest.approx(cfg.door_outside_cost_m if outer else 0.0)
+
+
+def _corridor_with_a_notch(depth: float, width: float = 0.5, closed: bool = True):
+    """A corridor x -2..2, 1 m wide, closed at its west end and open east; in its north wall at
+    x -1.45 a notch ``width`` wide and ``depth`` deep whose inside the laser has not seen,
+    walled round (its back wall too when ``closed``)."""
+    g = grid()
+    corridor_x(g, -2.0, 2.0, 0.0, 1.0)
+    paint(g, -2.05, -0.5, -2.0, 0.5, OCC_L)
+    x0, x1 = -1.45 - width / 2, -1.45 + width / 2
+    paint(g, x0, 0.5, x1, 0.55 + depth, 0.0)                   # unknown
+    paint(g, x0 - 0.05, 0.5, x0, 0.55 + depth, OCC_L)
+    paint(g, x1, 0.5, x1 + 0.05, 0.55 + depth, OCC_L)
+    if closed:
+        paint(g, x0 - 0.05, 0.55 + depth, x1 + 0.05, 0.6 + depth, OCC_L)
+    return g
+
+
+def test_a_frontier_onto_a_small_walled_shadow_comes_after_one_that_leads_on():
+    # The robot beside a 0.5 x 0.4 m unseen notch (0.2 m^2); the corridor's open end 3.2 m east.
+    g = _corridor_with_a_notch(0.4)
+    cfg = load_frontier_config()
+    assert cfg.small_unknown_m2 == pytest.approx(0.5) and cfg.small_unknown_cost_m > 0
+    assert plan(g, (-1.2, 0.0), 0.0, config=cfg).target.xy[0] > 1.5
+    off = dataclasses.replace(cfg, small_unknown_cost_m=0.0)
+    assert plan(g, (-1.2, 0.0), 0.0, config=off).target.xy[0] < -1.0
+
+
+@pytest.mark.parametrize("depth, closed", [(1.2, True), (0.4, False)])
+def test_a_large_or_open_unknown_side_keeps_its_frontier_plain(depth, closed):
+    # 0.5 x 1.2 m (0.6 m^2) is no small shadow; a notch without its back wall goes on beyond
+    # the outline.
+    g = _corridor_with_a_notch(depth, closed=closed)
+    assert plan(g, (-1.2, 0.0), 0.0).target.xy[0] < -1.0
