@@ -430,19 +430,18 @@ def _corridor_with_a_notch(depth: float, width: float = 0.5, closed: bool = True
     return g
 
 
-def test_a_frontier_onto_a_small_walled_shadow_comes_after_one_that_leads_on():
-    # The robot beside a 0.5 x 0.4 m unseen notch (0.2 m^2); the corridor's open end 3.2 m east.
+def test_a_frontier_onto_unknown_walled_in_inside_the_outline_comes_after_one_that_leads_on():
+    # The robot beside an unseen notch walled round; the corridor's open end 3.2 m east, its
+    # unknown beyond the outline.
     g = _corridor_with_a_notch(0.4)
     cfg = load_frontier_config()
-    assert cfg.small_unknown_m2 == pytest.approx(0.5) and cfg.small_unknown_cost_m > 0
+    assert cfg.inner_unknown_cost_m > 0
     assert plan(g, (-1.2, 0.0), 0.0, config=cfg).target.xy[0] > 1.5
-    off = dataclasses.replace(cfg, small_unknown_cost_m=0.0)
+    off = dataclasses.replace(cfg, inner_unknown_cost_m=0.0)
     assert plan(g, (-1.2, 0.0), 0.0, config=off).target.xy[0] < -1.0
 
 
-@pytest.mark.parametrize("depth, closed", [(1.2, True), (0.4, False)])
-def test_a_large_or_open_unknown_side_keeps_its_frontier_plain(depth, closed):
-    # 0.5 x 1.2 m (0.6 m^2) is no small shadow; a notch without its back wall goes on beyond
-    # the outline.
-    g = _corridor_with_a_notch(depth, closed=closed)
+def test_a_notch_open_at_its_back_keeps_its_frontier_plain():
+    # Without its back wall the notch's unknown reaches the outline's edge: it may go on.
+    g = _corridor_with_a_notch(0.4, closed=False)
     assert plan(g, (-1.2, 0.0), 0.0).target.xy[0] < -1.0

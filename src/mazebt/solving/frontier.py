@@ -73,8 +73,7 @@ class FrontierConfig:
     outline_side_seen: float
     door_outside_cost_m: float
     door_outside_wall_m: float
-    small_unknown_m2: float
-    small_unknown_cost_m: float
+    inner_unknown_cost_m: float
     near_side_cost_m: float
     outside_bonus_m: float
     outside_margin_m: float
@@ -90,10 +89,9 @@ _NUMBERS = ("clearance_min_m", "clearance_pref_m", "narrow_cost", "heading_cost_
             "keep_goal_m", "keep_goal_radius_m", "door_cost_m", "door_known_cost_m",
             "door_beyond_m", "door_enclosed_bonus_m", "door_enclosed_min_m2",
             "door_enclosed_gap_m", "outline_side_seen", "door_outside_cost_m",
-            "door_outside_wall_m", "small_unknown_m2", "small_unknown_cost_m",
-            "near_side_cost_m", "outside_bonus_m", "outside_margin_m",
-            "outside_out_m", "outside_reach_m", "outward_bias", "start_search_m", "path_step_m",
-            "avoid_m")
+            "door_outside_wall_m", "inner_unknown_cost_m", "near_side_cost_m", "outside_bonus_m",
+            "outside_margin_m", "outside_out_m", "outside_reach_m", "outward_bias",
+            "start_search_m", "path_step_m", "avoid_m")
 
 
 def load_frontier_config(path: str | Path | None = None) -> FrontierConfig:
@@ -263,8 +261,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
             if previous is not None and previous.kind == "frontier" else set()
         outside = _labels_outside(labels, box, int(round(cfg.outside_margin_m / lat.h))) \
             if cfg.outside_bonus_m > 0 else set()
-        small = _small_unknown_labels(cls, labels, n, box, cfg.small_unknown_m2 / lat.h ** 2) \
-            if cfg.small_unknown_cost_m > 0 else np.zeros(n + 1, dtype=bool)
+        inner = _inner_unknown_labels(cls, labels, n, box) \
+            if cfg.inner_unknown_cost_m > 0 else np.zeros(n + 1, dtype=bool)
         for cell in order[first]:
             lab = flat_labels[cell]
             if sizes[lab] < min_cells:
@@ -279,8 +277,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                 score -= cfg.keep_goal_m
             if lab in outside:
                 score -= cfg.outside_bonus_m
-            if small[lab]:
-                score += cfg.small_unknown_cost_m
+            if inner[lab]:
+                score += cfg.inner_unknown_cost_m
             candidates.append((score, Target("frontier", xy, score, cells=int(sizes[lab]),
                                               outside=lab in outside), cell))
     outline = _outline(cls, box, int(round(cfg.door_enclosed_gap_m / (2 * lat.h)))) \
@@ -634,35 +632,34 @@ def _behind_outer_wall(outline: _Outline, lat: _Lattice, door: DoorSite, side_se
     return (hi - lo) * lat.h >= wall_m
 
 
-def _small_unknown_labels(cls: np.ndarray, labels: np.ndarray, n: int,
-                          box: tuple[int, int, int, int] | None, max_cells: float) -> np.ndarray:
+def _inner_unknown_labels(cls: np.ndarray, labels: np.ndarray, n: int,
+                          box: tuple[int, int, int, int] | None) -> np.ndarray:
     """Per frontier group (``labels``, 1..n; index 0 unused): True when every unknown region it
-    borders is smaller than ``max_cells`` and lies inside the outline.
+    borders lies inside the outline, reaching none of its edges.
 
-    Such a frontier opens onto a shadow behind a wall end or a corner not yet seen, not onto
-    the maze's unknown part (gen_maze_9: the robot drove round a shadow for 40 s while the real
-    door waited). A region reaching the outline's edge, or beyond it, goes on: it counts as
-    large. Regions are 4-connected; a frontier cell borders the region of its 4-neighbours
-    (the highest label, where two meet).
+    Such a frontier opens onto a shadow behind a wall end, a corner or a room walled round,
+    while the maze's unexplored part reaches the outline (gen_maze_9: the robot drove round a
+    shadow for 40 s while the real door waited). Regions are 4-connected; a frontier cell
+    borders the region of its 4-neighbours (the highest label, where two meet).
     """
     out = np.zeros(n + 1, dtype=bool)
     if box is None:
         return out
     r0, r1, c0, c1 = box
     unknown = cls == UNKNOWN
-    inner = np.zeros_like(unknown)
-    inner[r0 + 1:r1, c0 + 1:c1] = unknown[r0 + 1:r1, c0 + 1:c1]
+    inside = np.zeros_like(unknown)
+    inside[r0 + 1:r1, c0 + 1:c1] = unknown[r0 + 1:r1, c0 + 1:c1]
     regions, m = ndimage.label(unknown, structure=_CROSS)
     if m == 0:
         return out
-    size = np.bincount(regions.ravel(), minlength=m + 1).astype(float)
-    size[np.unique(regions[unknown & ~inner])] = np.inf
-    size[0] = 0.0
+    reaches_edge = np.zeros(m + 1, dtype=bool)
+    reaches_edge[np.unique(regions[unknown & ~inside])] = True
+    reaches_edge[0] = False
     beside = ndimage.grey_dilation(regions, footprint=_CROSS)
-    large = np.zeros(n + 1, dtype=bool)
+    leads_on = np.zeros(n + 1, dtype=bool)
     cells = labels > 0
-    np.logical_or.at(large, labels[cells], size[beside[cells]] >= max_cells)
-    out[1:] = ~large[1:]
+    np.logical_or.at(leads_on, labels[cells], reaches_edge[beside[cells]])
+    out[1:] = ~leads_on[1:]
     return out
 
 

@@ -36,10 +36,10 @@ door_outside_cost_m: 5.0  # a door candidate whose end wall is the outer wall co
 door_outside_wall_m: 2.0  # ... when its end wall is part of one straight wall along that side at
                           # least this long: inner walls in line at the edge of what was seen
                           # leave gaps between them, the outer wall runs on [m]
-small_unknown_m2: 0.5      # a frontier group whose unknown side is smaller than this everywhere,
-                          # inside the outline (a shadow behind a wall end, a corner not yet
-                          # seen), leads nowhere new [m^2] ...
-small_unknown_cost_m: 3.0 # ... and costs this much more [m]
+inner_unknown_cost_m: 3.0 # a frontier group whose unknown side lies inside the outline, reaching
+                          # none of its edges (a shadow behind a wall end, a corner, a room walled
+                          # round), costs this much more: the maze's unexplored part reaches the
+                          # outline [m]
 near_side_cost_m: 10.0    # once a door has opened, frontiers and door candidates on its near side
                           # (not reached through it) cost this much extra [m]: the course's one
                           # door leads on; exploring the near side first cost half the time of
