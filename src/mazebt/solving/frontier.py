@@ -247,7 +247,8 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
         return -cfg.outward_bias * math.dist(xy, home)
 
     near_unknown = ndimage.binary_dilation(cls == UNKNOWN, structure=_CROSS)
-    frontier = trav & near_unknown & np.isfinite(dist).reshape(rows, cols)
+    reached = np.isfinite(dist).reshape(rows, cols)
+    frontier = trav & near_unknown & reached
     if frontier.any():
         labels, n = ndimage.label(frontier, structure=np.ones((3, 3), dtype=bool))
         flat_labels = labels.ravel()
@@ -283,7 +284,7 @@ def plan(grid: OccupancyGrid, start: tuple[float, float], heading: float,
                                               outside=lab in outside), cell))
     outline = _outline(cls, box, int(round(cfg.door_enclosed_gap_m / (2 * lat.h)))) \
         if doors and (cfg.door_enclosed_bonus_m > 0 or cfg.door_outside_cost_m > 0) else None
-    enclosed = _enclosed_unknown(cls, np.isfinite(dist).reshape(rows, cols), outline,
+    enclosed = _enclosed_unknown(cls, reached, outline,
                                  cfg.door_enclosed_min_m2 / lat.h ** 2, cfg.outline_side_seen) \
         if outline is not None and cfg.door_enclosed_bonus_m > 0 else None
     for door in doors:
